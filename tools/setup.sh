@@ -16,7 +16,7 @@ HOST_PKGS=(
   libpcl-dev liblinear-dev                # host model compiler and parity tests only
   python3-matplotlib python3-numpy        # report plots
   ffmpeg                                  # video -> camera replay conversion
-  valgrind                                # callgrind instruction counts (benchmarks)
+  valgrind time                           # callgrind instruction counts, peak RSS (benchmarks)
   qemu-user crossbuild-essential-arm64    # aarch64 cross build, tests under emulation
   dpkg-dev file                           # CPack .deb
 )

@@ -25,3 +25,22 @@ if(TARGET avc_simcore)
   avc_add_bench(sim SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_sim.cpp DEPS avc_simcore)
 endif()
 
+# Camera speed estimator: time per frame, tracking vs detection frames (camera helper).
+if(TARGET avc::vision)
+  avc_add_bench(camera SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_camera.cpp DEPS avc::vision)
+endif()
+
+# Descriptor stage (normals, keypoints, FPFH, VFH) per vehicle, ours vs PCL 1.13, and the
+# callgrind instruction counts (tools/bench_callgrind.sh) (features helper). The portable one
+# (no PCL) also builds for aarch64, for tools/qemu_insn_count.sh.
+include(${CMAKE_CURRENT_LIST_DIR}/../features/synth.cmake)
+avc_add_bench(features-portable SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_features_portable.cpp
+  DEPS avc::features avc_features_synth)
+if(AVC_WITH_PCL AND NOT CMAKE_CROSSCOMPILING)
+  include(${CMAKE_CURRENT_LIST_DIR}/../parity/pcl_reference.cmake)
+  avc_add_bench(features SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_features.cpp
+    DEPS avc::features avc_features_synth avc_pcl_reference)
+endif()
+
+# Classifier latency per vehicle and head on models/default.avcm (model helper).
+avc_add_bench(classifier SOURCES ${CMAKE_CURRENT_LIST_DIR}/bench_classifier.cpp DEPS avc::bow avc::model)

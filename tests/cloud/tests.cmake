@@ -6,7 +6,7 @@ avc_add_test(cloud_road_test SOURCES cloud/road_test.cpp DEPS avc::cloud LABELS 
 avc_add_test(cloud_segmentation_test SOURCES cloud/segmentation_test.cpp DEPS avc::cloud LABELS cloud)
 avc_add_test(cloud_front_end_test SOURCES cloud/front_end_test.cpp DEPS avc::cloud LABELS cloud)
 
-if(NOT CMAKE_CROSSCOMPILING AND TARGET avc::pcd AND TARGET avc::hal_recording)
+if(NOT CMAKE_CROSSCOMPILING)
   # The `avc-features cloud` subcommand (tools/features/cmd_cloud.cpp) in a stand-alone driver,
   # and its end-to-end test on a session directory made from synthetic scans.
   add_executable(avc-features-cloud-dev cloud/cloud_tool_main.cpp ${PROJECT_SOURCE_DIR}/tools/features/cmd_cloud.cpp)

@@ -57,3 +57,5 @@ endfunction()
 # LMS200 stream decoder: any bytes in any chunking (codec helper).
 avc_add_fuzzer(stream_decoder SOURCES ${CMAKE_CURRENT_LIST_DIR}/fuzz_stream_decoder.cpp DEPS avc::lms200)
 
+# .avcm model loader + classifier on whatever loads (model helper). Seeds: tests/fuzz/seeds/model_loader/.
+avc_add_fuzzer(model_loader SOURCES ${CMAKE_CURRENT_LIST_DIR}/fuzz_model_loader.cpp DEPS avc::bow avc::model avc::rec)

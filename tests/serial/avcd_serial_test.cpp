@@ -240,7 +240,10 @@ TEST_F(AvcdRecord, RecordsAnEmulatedSessionThatDecodesToTheSameScans) {
   ASSERT_EQ(r.rc, 0) << r.err;
   const json rec = json::parse(r.out);
   EXPECT_GT(rec["scans"].get<int>(), 25);
-  EXPECT_EQ(rec["crc_errors"], 0);
+  // The stream itself is clean; the baud probes may hear framing garbage (the emulator garbles
+  // bytes sent at another rate), which can pass for a telegram with a bad CRC.
+  EXPECT_EQ(rec["stream_crc_errors"], 0);
+  EXPECT_LE(rec["stream_crc_errors"].get<int>(), rec["crc_errors"].get<int>());
   EXPECT_EQ(rec["reconnects"], 0);
   for (int i = 0; i < 100 && emu_->stats().baud != 9600u; ++i) avc::hal::sleep_ns(5 * avc::hal::kNsPerMs);
   EXPECT_EQ(emu_->stats().baud, 9600u) << "clean stop returns the device to 9600 Bd";

@@ -8,11 +8,7 @@ add_executable(avcd
 target_link_libraries(avcd PRIVATE avc::lms200 avc::rec avc::hal_serial avc::hal_lms200 avc::hal_recording)
 avc_set_target_defaults(avcd)
 
-# run / replay / info live in tools/avcd/app (app.cmake, another part of the work); main.cpp
-# dispatches to them when this is on.
-option(AVCD_WITH_APP "avcd: link the run/replay/info commands of tools/avcd/app.cmake" OFF)
-if(AVCD_WITH_APP)
-  include(app.cmake)
-  target_link_libraries(avcd PRIVATE avcd_app)
-  target_compile_definitions(avcd PRIVATE AVCD_HAVE_APP=1)
-endif()
+# run / replay / info: tools/avcd/app (app.cmake); main.cpp dispatches to them.
+include(app.cmake)
+target_link_libraries(avcd PRIVATE avcd_app)
+target_compile_definitions(avcd PRIVATE AVCD_HAVE_APP=1)

@@ -204,6 +204,9 @@ int record_main(int argc, char** argv) {
   }
   std::fprintf(stderr, "avcd record: streaming from %s (%s) at %u Bd into %s\n", port->name(), port->backend(),
                port->baud(), out_path.c_str());
+  // CRC errors while streaming, apart from those of the probes and the clean stop (a receiver at
+  // the wrong rate sees framing garbage, which may look like a telegram with a bad CRC).
+  const std::uint64_t crc_at_start = driver.stats().decoder.crc_errors;
   const std::int64_t t0 = hal::monotonic_ns();
   const std::int64_t end = seconds > 0 ? t0 + static_cast<std::int64_t>(seconds * 1e9) : -1;
   int rc = 0;
@@ -216,6 +219,7 @@ int record_main(int argc, char** argv) {
     }
   }
   const double secs = static_cast<double>(hal::monotonic_ns() - t0) / 1e9;
+  const std::uint64_t stream_crc_errors = driver.stats().decoder.crc_errors - crc_at_start;
   const Status stop_st = driver.stop();
   g_driver = nullptr;
   if (stop_st != Status::Ok) std::fprintf(stderr, "avcd record: clean stop failed: %s\n", driver.last_error());
@@ -226,11 +230,11 @@ int record_main(int argc, char** argv) {
   const auto& s = driver.stats();
   std::printf(
       "{\"file\": \"%s\", \"seconds\": %.3f, \"baud\": %u, \"scans\": %llu, \"telegrams\": %llu, "
-      "\"crc_errors\": %llu, \"resyncs\": %llu, \"reconnects\": %llu, \"silence_timeouts\": %llu, "
+      "\"crc_errors\": %llu, \"stream_crc_errors\": %llu, \"resyncs\": %llu, \"reconnects\": %llu, \"silence_timeouts\": %llu, "
       "\"naks\": %llu, \"ack_timeouts\": %llu, \"bytes_rx\": %llu, \"bytes_tx\": %llu, \"records\": %llu}\n",
       out_path.c_str(), secs, cfg.target_baud, static_cast<unsigned long long>(sink.scans),
       static_cast<unsigned long long>(s.decoder.telegrams), static_cast<unsigned long long>(s.decoder.crc_errors),
-      static_cast<unsigned long long>(s.decoder.resyncs), static_cast<unsigned long long>(s.reconnects),
+      static_cast<unsigned long long>(stream_crc_errors), static_cast<unsigned long long>(s.decoder.resyncs), static_cast<unsigned long long>(s.reconnects),
       static_cast<unsigned long long>(s.silence_timeouts), static_cast<unsigned long long>(s.naks),
       static_cast<unsigned long long>(s.ack_timeouts), static_cast<unsigned long long>(s.bytes_rx),
       static_cast<unsigned long long>(s.bytes_tx), static_cast<unsigned long long>(writer.records()));

@@ -1,1 +1,25 @@
-# filled in by the tool's work
+# Host model compiler and evaluation (built with AVC_WITH_PCL; see tools/CMakeLists.txt).
+#   avc-model: build (PCL features, k-means, liblinear SVM), inspect, verify (core vs PCL)
+#   avc-eval:  the device's classification path (front end -> avc::features -> avc::bow), no PCL
+# PCL is confined to pcl_features.cpp (it compiles slowly).
+
+# Shared, PCL-free: datasets, the front end on sessions, the core descriptor path, caches.
+add_library(avc_model_tools STATIC dataset.cpp samples.cpp core_path.cpp)
+target_include_directories(avc_model_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(avc_model_tools PUBLIC avc::bow avc::model avc::features avc::pcd avc::cloud avc::lms200 avc::rec)
+avc_set_target_defaults(avc_model_tools)
+
+add_executable(avc-model avc_model_main.cpp inspect.cpp compiler.cpp kmeans.cpp svm_train.cpp pcl_features.cpp)
+target_link_libraries(avc-model PRIVATE avc_model_tools avc::pcl avc::liblinear)
+avc_set_target_defaults(avc-model)
+
+add_executable(avc-eval avc_eval_main.cpp)
+target_link_libraries(avc-eval PRIVATE avc_model_tools)
+target_compile_definitions(avc-eval PRIVATE AVC_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
+avc_set_target_defaults(avc-eval)
+
+# nlohmann-json trips GCC's middle-end -Wnull-dereference after inlining (not suppressible as a
+# system header); host tools only.
+foreach(t avc_model_tools avc-model avc-eval)
+  target_compile_options(${t} PRIVATE -Wno-null-dereference)
+endforeach()

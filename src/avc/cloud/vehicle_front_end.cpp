@@ -9,10 +9,6 @@
 
 namespace avc::cloud {
 
-namespace {
-constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
-}
-
 VehicleFrontEnd::VehicleFrontEnd(const FrontEndConfig& cfg)
     : cfg_(cfg),
       n_beams_(cfg.layout.n_beams()),
@@ -122,6 +118,7 @@ Status VehicleFrontEnd::push_scan(const lms200::Scan& scan, std::int64_t t_ns) {
   scan_fg_ = 0;
   scan_max_z_ = 0.f;
   scan_sum_y_ = 0.0;
+  scan_max_y_ = -std::numeric_limits<float>::infinity();
   std::uint32_t n_lane_road = 0, n_road_seen = 0;
   for (std::size_t b = 0; b < n_beams_; ++b) {
     const float r = ranges_[b];
@@ -137,6 +134,7 @@ Status VehicleFrontEnd::push_scan(const lms200::Scan& scan, std::int64_t t_ns) {
         ++scan_fg_;
         scan_max_z_ = std::max(scan_max_z_, z);
         scan_sum_y_ += y;
+        scan_max_y_ = std::max(scan_max_y_, y);
       }
     }
     fg_[b] = fg;
@@ -238,6 +236,7 @@ void VehicleFrontEnd::open_vehicle(std::int64_t t_ns) {
   s.fg_points = 0;
   s.max_height_m = 0.f;
   s.sum_y = 0.0;
+  s.sum_max_y = 0.0;
 }
 
 void VehicleFrontEnd::append_row(bool occupied, std::int64_t t_ns) {
@@ -250,6 +249,7 @@ void VehicleFrontEnd::append_row(bool occupied, std::int64_t t_ns) {
     s.fg_points += scan_fg_;
     s.max_height_m = std::max(s.max_height_m, scan_max_z_);
     s.sum_y += scan_sum_y_;
+    if (scan_fg_ > 0) s.sum_max_y += scan_max_y_;
     s.rows_seen_at_last_occupied = s.rows_seen;
   }
   if (s.t_ns.full()) return;  // truncated: counted at close, up to the last occupied scan
@@ -330,6 +330,8 @@ const speed::PassQuery* VehicleFrontEnd::peek_pending() const {
   q.t_end_ns = s.t_end_ns;
   q.lateral_m = s.fg_points ? static_cast<float>(s.sum_y / static_cast<double>(s.fg_points)) : 0.f;
   q.height_m = s.max_height_m;
+  q.far_side_y_m = s.occupied_rows > 0 ? static_cast<float>(s.sum_max_y / static_cast<double>(s.occupied_rows))
+                                       : std::numeric_limits<float>::quiet_NaN();
   return &peek_query_;
 }
 

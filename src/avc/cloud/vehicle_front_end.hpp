@@ -119,6 +119,7 @@ class VehicleFrontEnd {
     std::uint64_t fg_points = 0;
     float max_height_m = 0.f;
     double sum_y = 0.0;
+    double sum_max_y = 0.0;  ///< sum over occupied scans of the scan's largest foreground y
   };
 
   void classify_scan();
@@ -144,6 +145,7 @@ class VehicleFrontEnd {
   std::uint32_t scan_fg_ = 0;
   float scan_max_z_ = 0.f;
   double scan_sum_y_ = 0.0;
+  float scan_max_y_ = 0.f;
 
   SegmenterState state_ = SegmenterState::Learning;
   std::uint32_t run_ = 0;        ///< consecutive occupied scans (Candidate)

@@ -69,6 +69,9 @@ struct PassQuery {
   std::int64_t t_start_ns = 0;    ///< receive time of the first scan in which the vehicle was seen
   std::int64_t t_end_ns = 0;      ///< receive time of the last scan in which it was seen
   float lateral_m = 0.f;          ///< mean lane-frame y of its foreground points (m), for matching
+  /// Its camera-facing (far, +y) side: the mean over its scans of each scan's largest foreground
+  /// y (m); NaN when unknown. The camera's speed scales with the distance to this plane.
+  float far_side_y_m = std::numeric_limits<float>::quiet_NaN();
   float height_m = 0.f;           ///< max foreground height seen (m), for matching
 };
 

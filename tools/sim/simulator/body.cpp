@@ -562,8 +562,7 @@ void invalidate_section_cache() {
 }
 
 void cast_body(const Body& body, const BodyRay& ray, int object_id, double t_limit,
-               Section* scratch, LayeredHit* hit) {
-  (void)scratch;
+               LayeredHit* hit) {
   // Station where the ray crosses the body's centre plane (v = 0), clamped to the body.
   double t_ref = 0.0;
   if (std::fabs(ray.dv) > 1e-9) t_ref = -ray.v0 / ray.dv;

@@ -201,8 +201,9 @@ void body_section(const Body& body, double u, bool include_interior, Section* s)
 
 /// Collects the surfaces of `body` along `ray` before `t_limit` (glass logic applied: interior
 /// parts are reachable only through glass; leaving through the far side's glass continues).
+/// Sections are evaluated at stations quantised to 0.5 mm and cached per thread.
 void cast_body(const Body& body, const BodyRay& ray, int object_id, double t_limit,
-               Section* scratch, LayeredHit* hit);
+               LayeredHit* hit);
 
 /// cast_body caches sections per thread, keyed by body address and station (0.5 mm): call this
 /// when bodies are destroyed or rebuilt at the same address.

@@ -213,7 +213,6 @@ void Lms200Model::simulate(std::uint64_t seed, std::uint64_t scan_index, double 
   out->partial_index = 0;
   out->has_indices = false;
   out->status = lms200::kStatusOk;
-  static thread_local Section scratch;
   const std::size_t no = std::min<std::size_t>(objects.size(), 32);
   // Per object: heading (constant), and per beam its pose and bounds (shared by the sub-rays).
   struct Pose {
@@ -260,7 +259,7 @@ void Lms200Model::simulate(std::uint64_t seed, std::uint64_t scan_index, double 
         const BodyRay br{-(rx * P.ch + ry * P.sh), -rx * P.sh + ry * P.ch, o[2],
                          -(d[0] * P.ch + d[1] * P.sh), -d[0] * P.sh + d[1] * P.ch, d[2]};
         LayeredHit lh;
-        cast_body(*objects[k]->body, br, static_cast<int>(k), t_lim, &scratch, &lh);
+        cast_body(*objects[k]->body, br, static_cast<int>(k), t_lim, &lh);
         if (lh.n > 0) hits[nhit++] = lh;
       }
       if (nhit > 0) touched = true;
@@ -318,11 +317,10 @@ bool Lms200Model::ideal_body_hit(const Body& body, int beam, double x_front, dou
   o.s_enter = -x_front;  // distance(0) - s_enter = x_front
   o.y_enter = y_centre;
   o.heading_rad = 0.0;
-  static thread_local Section scratch;
   LayeredHit lh;
   const Vec3& d = dir_[static_cast<std::size_t>(beam)];
   const BodyRay br = to_body(o, 0.0, origin_, d);
-  cast_body(body, br, 0, 60.0, &scratch, &lh);
+  cast_body(body, br, 0, 60.0, &lh);
   if (lh.n == 0) return false;
   const double t = lh.ev[0].t;
   p[0] = br.u0 + t * br.du;

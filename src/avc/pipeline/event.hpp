@@ -1,0 +1,81 @@
+// One classified vehicle: the record avcd writes to its event log (JSON Lines), to stdout, and
+// signals on GPIO. Fixed size, no heap: names are short fixed strings so that the processing
+// thread can build and serialise events without allocating (docs/avcd.md, "Event format").
+#pragma once
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+#include "avc/common/geometry.hpp"
+
+namespace avc::pipeline {
+
+/// A NUL-terminated string of at most N-1 chars, truncated on assignment (never overflows).
+template <std::size_t N>
+struct FixedString {
+  std::array<char, N> text{};
+  std::uint8_t length = 0;
+  static_assert(N >= 2 && N <= 256);
+
+  FixedString() = default;
+  FixedString(std::string_view s) { assign(s); }  // NOLINT: implicit on purpose
+  FixedString& operator=(std::string_view s) {
+    assign(s);
+    return *this;
+  }
+  void assign(std::string_view s) {
+    const std::size_t n = s.size() < N - 1 ? s.size() : N - 1;
+    for (std::size_t i = 0; i < n; ++i) text[i] = s[i];
+    text[n] = '\0';
+    length = static_cast<std::uint8_t>(n);
+  }
+  std::string_view view() const { return {text.data(), length}; }
+  const char* c_str() const { return text.data(); }
+};
+
+/// Class id of a vehicle the classifier could not label (too few points, no model answer).
+inline constexpr int kUnknownClass = -1;
+
+struct Event {
+  std::uint64_t id = 0;          ///< vehicle id, 1-based, in order of t_end_s within a run
+  int class_id = kUnknownClass;  ///< index into kClassNames, or kUnknownClass
+  float confidence = 0.f;        ///< the winning class's probability-like score, [0, 1]
+  std::array<float, kNumClasses> scores{};  ///< per-class scores, same scale as confidence
+  FixedString<16> head;          ///< classifier head that decided ("svm", "vote", "vfh")
+  FixedString<40> model_id;      ///< the model blob's id (from its header)
+  float speed_mps = 0.f;         ///< along-lane speed used for registration (m/s)
+  FixedString<16> speed_source;  ///< "camera", "fallback_config", "fallback_last", ...
+  float length_m = 0.f;          ///< vehicle extent along the lane (m)
+  float width_m = 0.f;           ///< across the lane (m)
+  float height_m = 0.f;          ///< above the road (m)
+  double t_start_s = 0.0;        ///< front crossed the scan plane, recording clock (s)
+  double t_end_s = 0.0;          ///< back left the scan plane, recording clock (s)
+  float latency_ms = 0.f;        ///< arrival of the scan that closed the vehicle -> event (ms),
+                                 ///< including the wait for the camera's track (docs/avcd.md)
+  float compute_ms = 0.f;        ///< time the pipeline spent on this vehicle (registration,
+                                 ///< descriptors, classification) (ms)
+  std::uint32_t n_scans = 0;     ///< scan profiles in the vehicle
+  std::uint32_t n_points = 0;    ///< points in the vehicle cloud after road removal
+  bool truncated = false;        ///< a configured maximum cut the vehicle short (counted)
+};
+
+/// Largest serialised event (the serialiser never writes more); a buffer of this size always
+/// fits any Event.
+inline constexpr std::size_t kMaxEventJsonBytes = 1024;
+
+/// @brief Serialises `e` as one JSON object followed by '\n' into `out` (JSON Lines).
+/// Keys, in this order: id, class, confidence, scores {bike..suv}, head, model_id, speed_mps,
+/// speed_source, length_m, width_m, height_m, t_start_s, t_end_s, latency_ms, compute_ms, scans,
+/// points,
+/// truncated. Non-finite numbers become null; strings are JSON-escaped. No heap, locale-free
+/// (std::to_chars).
+/// @return bytes written (including the '\n'), or 0 if `out` is too small (then `out` holds
+/// garbage and must not be used).
+std::size_t format_event_json(const Event& e, std::span<char> out);
+
+/// The class name written for `class_id` ("unknown" for kUnknownClass or out of range).
+const char* event_class_name(int class_id);
+
+}  // namespace avc::pipeline

@@ -1,0 +1,140 @@
+#include "avc/pipeline/vehicle_pipeline.hpp"
+
+#include <cmath>
+#include <cstdio>
+
+#include "avc/bow/front_end_params.hpp"
+#include "avc/bow/geometry.hpp"
+
+namespace avc::pipeline {
+namespace {
+
+void say(std::span<char> out, const char* text) {
+  if (out.empty()) return;
+  std::snprintf(out.data(), out.size(), "%s", text);
+}
+
+bool finite_or_zero(float* v) {
+  if (std::isfinite(*v)) return true;
+  *v = 0.f;
+  return false;
+}
+
+}  // namespace
+
+VehiclePipeline::VehiclePipeline() = default;
+VehiclePipeline::~VehiclePipeline() = default;
+
+Status VehiclePipeline::init(const VehiclePipelineConfig& cfg, const model::ModelView& model,
+                             const char* model_name, std::span<char> message) {
+  say(message, "");
+  front_end_.reset();
+  cfg_ = cfg;
+  if (const char* why = cfg.front_end.validate()) {
+    if (!message.empty()) std::snprintf(message.data(), message.size(), "front end: %s", why);
+    return Status::InvalidArgument;
+  }
+  if (!model.valid()) {
+    if (!message.empty()) std::snprintf(message.data(), message.size(), "model '%s': not loaded", model_name);
+    return Status::InvalidArgument;
+  }
+  // The model must have been built with exactly this front end and these descriptors.
+  model::ParamSet running;
+  if (!bow::describe_front_end(cfg.features, cfg.front_end, &running)) {
+    say(message, "internal: too many front-end parameters for a ParamSet");
+    return Status::Overflow;
+  }
+  if (const Status s = model::check_params(model, running, model_name, message); s != Status::Ok) return s;
+
+  classifier_ = std::make_unique<bow::Classifier>(cfg.limits);
+  if (const Status s = classifier_->load(model, model_name, message); s != Status::Ok) return s;
+  model_ = &model;
+  head_ = cfg.use_model_head ? model.info().default_head : cfg.head;
+
+  if (descriptors_.reserve(cfg.features) != Status::Ok) {
+    say(message, "features: invalid descriptor configuration (radius, leaf or capacities)");
+    return Status::InvalidArgument;
+  }
+  const std::size_t max_kp = cfg.features.capacity.max_keypoints;
+  fpfh_flat_.reserve_exact(max_kp * features::kFpfhSize);
+  geometry_.reserve_exact(model.info().geom_dims);
+  (void)geometry_.resize(model.info().geom_dims);
+  vehicle_ = cloud::Vehicle(cfg.front_end.capacity);
+  front_end_ = std::make_unique<cloud::VehicleFrontEnd>(cfg.front_end);
+  next_id_ = 1;
+  stats_ = {};
+  return Status::Ok;
+}
+
+Status VehiclePipeline::push_scan(const lms200::Scan& scan, std::int64_t t_ns) {
+  ++stats_.scans;
+  const Status s = front_end_->push_scan(scan, t_ns);
+  if (s != Status::Ok) ++stats_.scans_skipped;
+  return s;
+}
+
+void VehiclePipeline::flush() { front_end_->flush(); }
+
+bool VehiclePipeline::vehicle_present() const {
+  return front_end_->state() == cloud::SegmenterState::Active;
+}
+
+Status VehiclePipeline::next_event(speed::SpeedSource& source, Event* out) {
+  if (front_end_->pop_vehicle(source, &vehicle_) != Status::Ok) return Status::NotFound;
+  const cloud::Vehicle& v = vehicle_;
+  *out = Event{};
+  out->id = next_id_++;
+  out->t_start_s = static_cast<double>(v.t_start_ns) * 1e-9;
+  out->t_end_s = static_cast<double>(v.t_end_ns) * 1e-9;
+  out->speed_mps = v.measurements.speed_mps;
+  out->speed_source = speed::to_string(v.speed_kind);
+  out->length_m = v.measurements.length_m;
+  out->width_m = v.measurements.width_m;
+  out->height_m = v.measurements.height_m;
+  out->n_scans = v.n_scans;
+  out->n_points = static_cast<std::uint32_t>(v.points.size());
+  out->truncated = v.diagnostics.truncated || v.diagnostics.points_dropped > 0;
+  out->head = model::to_string(head_);
+  out->model_id = model_->model_id();
+  if (v.speed_kind != speed::SpeedSourceKind::Camera && v.speed_kind != speed::SpeedSourceKind::Truth)
+    ++stats_.speed_fallbacks;
+  if (out->truncated) ++stats_.truncated;
+  ++stats_.events;
+
+  // Descriptors of the vehicle cloud, as the model compiler computes them (tools/model).
+  const Status ds = descriptors_.compute(v.points.span());
+  if (ds != Status::Ok || !descriptors_.vfh_valid()) {
+    ++stats_.descriptor_failures;
+    ++stats_.unclassified;
+    out->class_id = kUnknownClass;
+    return Status::Ok;
+  }
+  const auto fpfh = descriptors_.fpfh();
+  fpfh_flat_.clear();
+  for (const features::Fpfh& f : fpfh)
+    for (float x : f) (void)fpfh_flat_.push_back(x);  // capacity = max_keypoints x 33: never full
+  const features::Vfh& vfh = descriptors_.vfh();
+  const Status gs =
+      bow::model_geometry(*model_, v.points.span(), descriptors_.keypoints(), &v.measurements, geometry_.span());
+  bow::VehicleDescriptors in;
+  in.fpfh = fpfh_flat_.span();
+  in.vfh = std::span<const float>(vfh.data(), vfh.size());
+  in.geometry = geometry_.span();
+  const Status cs = gs == Status::Ok ? classifier_->classify(in, head_, &result_) : gs;
+  if (cs != Status::Ok) {
+    ++stats_.classify_failures;
+    ++stats_.unclassified;
+    out->class_id = kUnknownClass;
+    return Status::Ok;
+  }
+  out->class_id = result_.class_id;
+  out->confidence = result_.confidence;
+  finite_or_zero(&out->confidence);
+  for (int c = 0; c < kNumClasses; ++c) {
+    out->scores[static_cast<std::size_t>(c)] = result_.scores[static_cast<std::size_t>(c)];
+    finite_or_zero(&out->scores[static_cast<std::size_t>(c)]);
+  }
+  return Status::Ok;
+}
+
+}  // namespace avc::pipeline

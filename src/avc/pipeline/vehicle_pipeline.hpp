@@ -1,0 +1,115 @@
+// The per-vehicle facade avcd runs on its processing thread: LMS200 scans in, one Event per
+// vehicle out, through exactly the stages the model compiler used to train the model:
+//
+//   scan --VehicleFrontEnd (avc/cloud)--> segmented vehicle --SpeedSource--> registered cloud
+//        + measurements --DescriptorWorkspace (avc/features)--> FPFH at keypoints, VFH
+//        --model_geometry (avc/bow)--> geometry block --Classifier (avc/bow)--> class + scores
+//
+// Start-up (init) checks the model against the running configuration (bow::describe_front_end
+// + model::check_params: a model built with other descriptor or front-end parameters is
+// refused with a message naming the parameter), loads the classifier (KD-tree), reserves the
+// descriptor workspace and builds the front end. Everything is allocated there; push_scan()
+// and next_event() make no heap allocation (tests/avcd, AllocScope over a whole replay).
+//
+// The caller owns the speed source (the camera's, a configured one, or truth profiles) and asks
+// for events when the source is ready for the oldest pending pass (peek_pending()).
+#pragma once
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+
+#include "avc/bow/classifier.hpp"
+#include "avc/cloud/front_end_config.hpp"
+#include "avc/cloud/vehicle.hpp"
+#include "avc/cloud/vehicle_front_end.hpp"
+#include "avc/common/status.hpp"
+#include "avc/features/config.hpp"
+#include "avc/features/descriptor_workspace.hpp"
+#include "avc/lms200/telegram.hpp"
+#include "avc/model/model_view.hpp"
+#include "avc/pipeline/event.hpp"
+#include "avc/speed/speed_source.hpp"
+
+namespace avc::pipeline {
+
+struct VehiclePipelineConfig {
+  cloud::FrontEndConfig front_end;       ///< segmentation, registration, road removal, capacities
+  features::DescriptorConfig features;   ///< normals, keypoints, FPFH, VFH (bound by the model)
+  bow::ClassifierLimits limits;          ///< classifier scratch capacities
+  bool use_model_head = true;            ///< true: the model's default head; false: `head`
+  model::Head head = model::Head::Svm;   ///< used when use_model_head is false
+};
+
+/// Counters since init (single-threaded: read them on the processing thread).
+struct VehiclePipelineStats {
+  std::uint64_t scans = 0;              ///< push_scan calls
+  std::uint64_t scans_skipped = 0;      ///< refused by the front end (partial, wrong layout)
+  std::uint64_t events = 0;             ///< events produced by next_event()
+  std::uint64_t unclassified = 0;       ///< events with class "unknown" (descriptor/classifier failure)
+  std::uint64_t descriptor_failures = 0;///< DescriptorWorkspace::compute failed or no VFH
+  std::uint64_t classify_failures = 0;  ///< Classifier::classify refused the vehicle
+  std::uint64_t speed_fallbacks = 0;    ///< events whose speed did not come from the camera or truth
+  std::uint64_t truncated = 0;          ///< events flagged truncated (a capacity cut the vehicle)
+};
+
+class VehiclePipeline {
+ public:
+  VehiclePipeline();
+  ~VehiclePipeline();
+  VehiclePipeline(const VehiclePipeline&) = delete;
+  VehiclePipeline& operator=(const VehiclePipeline&) = delete;
+
+  /// @brief Start-up: validates the configuration, checks `model` against it, loads the
+  /// classifier and sizes every buffer. `model` (and the bytes it views) must outlive this.
+  /// @param[out] message NUL-terminated explanation on failure ("" on success).
+  /// @return Ok; InvalidArgument (front-end or descriptor configuration; message names it);
+  /// Mismatch (model built with other parameters; message names the first one and both
+  /// values); Overflow (model beyond the classifier limits); or the classifier's status.
+  Status init(const VehiclePipelineConfig& cfg, const model::ModelView& model, const char* model_name,
+              std::span<char> message);
+  bool ready() const { return front_end_ != nullptr; }
+
+  /// One scan at t_ns (recording clock). @return the front end's status (Ok, or why it was
+  /// skipped: Unsupported for a partial scan, Mismatch for a wrong value count).
+  Status push_scan(const lms200::Scan& scan, std::int64_t t_ns);
+  /// End of input: a vehicle still in the scan plane is closed.
+  void flush();
+
+  /// Vehicles closed and waiting for next_event().
+  std::size_t pending() const { return front_end_->pending(); }
+  /// The pass of the oldest pending vehicle (to ask the speed source whether it is ready).
+  const speed::PassQuery* peek_pending() const { return front_end_->peek_pending(); }
+  /// True while a vehicle is in the scan plane (the segmenter has started one).
+  bool vehicle_present() const;
+
+  /// @brief Registers the oldest pending vehicle with speeds from `source`, computes its
+  /// descriptors, classifies it and fills `*out` (everything but latency_ms). A vehicle whose
+  /// descriptors or classification fail still gives an event, with class unknown (counted).
+  /// @return Ok (`*out` filled); NotFound when nothing is pending (or every pending vehicle
+  /// was dropped by the front end: no usable speed, too short; counted there).
+  Status next_event(speed::SpeedSource& source, Event* out);
+
+  const VehiclePipelineStats& stats() const { return stats_; }
+  const cloud::FrontEndStats& front_end_stats() const { return front_end_->stats(); }
+  const features::DescriptorStats& descriptor_stats() const { return descriptors_.stats(); }
+  const cloud::Vehicle& last_vehicle() const { return vehicle_; }
+  const bow::ClassifyResult& last_result() const { return result_; }
+  model::Head head() const { return head_; }
+
+ private:
+  VehiclePipelineConfig cfg_;
+  std::unique_ptr<cloud::VehicleFrontEnd> front_end_;
+  cloud::Vehicle vehicle_;
+  features::DescriptorWorkspace descriptors_;
+  std::unique_ptr<bow::Classifier> classifier_;
+  const model::ModelView* model_ = nullptr;
+  model::Head head_ = model::Head::Svm;
+  FixedVector<float> fpfh_flat_;  ///< keypoints x 33, row-major, for the classifier
+  FixedVector<float> geometry_;   ///< the model's geometry block
+  bow::ClassifyResult result_;
+  std::uint64_t next_id_ = 1;
+  VehiclePipelineStats stats_;
+};
+
+}  // namespace avc::pipeline

@@ -1,0 +1,274 @@
+#include "avc/speed/camera_speed_source.hpp"
+
+#include "avc/speed/accumulated_mean.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace avc::speed {
+namespace {
+constexpr double kNsPerS = 1e9;
+}
+
+CameraSpeedSource::CameraSpeedSource(const CameraSpeedConfig& cfg)
+    : cfg_(cfg),
+      ring_(std::make_unique<Entry[]>(cfg.max_tracks > 0 ? cfg.max_tracks : 1)),
+      samples_(std::make_unique<Sample[]>(cfg.max_samples > 0 ? cfg.max_samples : 1)) {
+  if (cfg_.max_tracks == 0) cfg_.max_tracks = 1;
+  if (cfg_.max_samples == 0) cfg_.max_samples = 1;
+}
+
+CameraSpeedSource::~CameraSpeedSource() = default;
+
+void CameraSpeedSource::add_sample(std::uint32_t track_id, const TrackSample& s) {
+  if (!std::isfinite(s.measured_mps)) return;
+  samples_[sample_head_] = Sample{track_id, s.t_ns, s.measured_mps};
+  sample_head_ = (sample_head_ + 1) % cfg_.max_samples;
+  if (sample_count_ < cfg_.max_samples) ++sample_count_;
+}
+
+void CameraSpeedSource::add_track(const SpeedTrack& t, std::span<const TrackSample> samples) {
+  for (const TrackSample& s : samples) add_sample(t.id, s);
+  Entry& e = ring_[head_];
+  if (e.occupied && !e.used) ++stats_.tracks_overwritten;
+  e.track = t;
+  e.used = id_used(t.id);  // already answered a pass from its streamed measurements
+  e.occupied = true;
+  head_ = (head_ + 1) % cfg_.max_tracks;
+  ++stats_.tracks;
+}
+
+bool CameraSpeedSource::id_used(std::uint32_t id) const {
+  for (std::size_t i = 0; i < used_n_; ++i)
+    if (used_ids_[i] == id) return true;
+  return false;
+}
+
+void CameraSpeedSource::mark_used(std::uint32_t id) {
+  if (id_used(id)) return;
+  used_ids_[used_head_] = id;
+  used_head_ = (used_head_ + 1) % kUsedIds;
+  if (used_n_ < kUsedIds) ++used_n_;
+  for (std::size_t i = 0; i < cfg_.max_tracks; ++i)
+    if (ring_[i].occupied && ring_[i].track.id == id) ring_[i].used = true;
+}
+
+const CameraSpeedSource::Entry* CameraSpeedSource::entry_of(std::uint32_t id) const {
+  for (std::size_t i = 0; i < cfg_.max_tracks; ++i)
+    if (ring_[i].occupied && ring_[i].track.id == id) return &ring_[i];
+  return nullptr;
+}
+
+CameraSpeedSource::WindowBest CameraSpeedSource::best_in_window(const PassQuery& q) const {
+  // Every track with measurements inside the pass window, finished or still active: the one
+  // with the most forward measurements (ties: the larger blob of a finished track). The mean
+  // takes all of its measurements in the window (a vehicle that stops in the scan plane has
+  // speeds near 0 there). At most kCandidates distinct tracks are considered (a few vehicles
+  // are in view at once).
+  constexpr std::size_t kCandidates = 16;
+  struct Cand {
+    std::uint32_t id;
+    std::uint32_t forward, all;
+    AccumulatedMean m;
+  };
+  std::array<Cand, kCandidates> c{};
+  std::size_t nc = 0;
+  const auto pad_ns = static_cast<std::int64_t>(cfg_.pass_window_pad_s * kNsPerS);
+  const std::int64_t w0 = q.t_start_ns - pad_ns, w1 = q.t_end_ns + pad_ns;
+  for (std::size_t k = 0; k < sample_count_; ++k) {
+    const Sample& s = samples_[k];
+    if (s.t_ns < w0 || s.t_ns > w1) continue;
+    std::size_t j = 0;
+    while (j < nc && c[j].id != s.track_id) ++j;
+    if (j == nc) {
+      if (nc == kCandidates || id_used(s.track_id)) continue;
+      const Entry* e = entry_of(s.track_id);
+      if (e != nullptr && e->used) continue;
+      c[nc++] = Cand{s.track_id, 0, 0, {}};
+    }
+    c[j].forward += s.speed_mps > cfg_.min_speed_mps;
+    c[j].m.add(s.speed_mps);
+  }
+  WindowBest best;
+  float best_area = -1.f;
+  for (std::size_t j = 0; j < nc; ++j) {
+    if (c[j].forward == 0) continue;
+    const Entry* e = entry_of(c[j].id);
+    const float area = e != nullptr ? e->track.max_blob_area_px : 0.f;
+    if (!best.found || c[j].forward > best.forward || (c[j].forward == best.forward && area > best_area)) {
+      best.found = true;
+      best.track_id = c[j].id;
+      best.forward = c[j].forward;
+      best.all = c[j].m.count();
+      best.mean = c[j].m.mean();
+      best_area = area;
+    }
+  }
+  return best;
+}
+
+void CameraSpeedSource::note_camera_state(CameraState s, std::int64_t t_ns) {
+  state_ = s;
+  state_t_ns_ = t_ns;
+}
+
+bool CameraSpeedSource::ready(const PassQuery& q) const {
+  if (state_ == CameraState::Missing || state_ == CameraState::Dark) return true;
+  const auto wait_ns = static_cast<std::int64_t>(cfg_.clear_view_s * kNsPerS);
+  if (camera_time_ns_ >= q.t_end_ns + wait_ns) return true;
+  // Early: the pass window is complete and already holds enough measurements of one track.
+  const auto pad_ns = static_cast<std::int64_t>(cfg_.pass_window_pad_s * kNsPerS);
+  if (camera_time_ns_ < q.t_end_ns + pad_ns) return false;
+  const WindowBest b = best_in_window(q);
+  return b.found && b.forward >= cfg_.min_pass_samples;
+}
+
+Status CameraSpeedSource::answer(std::uint32_t track_id, float plane_y_m, const PassQuery& q, float speed,
+                                 std::uint32_t n_pass, double overlap, PassSpeed* out) {
+  float scale = 1.f;
+  const float side_y = std::isfinite(q.far_side_y_m) ? q.far_side_y_m : q.lateral_m + cfg_.far_side_offset_m;
+  if (!std::isfinite(plane_y_m)) plane_y_m = cfg_.plane_y_m;
+  if (cfg_.rescale_with_laser && std::isfinite(cfg_.camera_y_m) && std::isfinite(side_y) && std::isfinite(plane_y_m)) {
+    const float d_used = std::fabs(cfg_.camera_y_m - plane_y_m);
+    const float d_new = std::fabs(cfg_.camera_y_m - side_y);
+    if (d_used > 0.3f && d_new > 0.3f) scale = std::clamp(d_new / d_used, 0.5f, 2.0f);
+  }
+  decision_.kind = SpeedSourceKind::Camera;
+  decision_.speed_mps = speed * scale;
+  decision_.track_id = track_id;
+  decision_.reason = "camera";
+  decision_.overlap_s = overlap;
+  decision_.pass_samples = n_pass;
+  decision_.plane_scale = scale;
+  out->kind = decision_.kind;
+  out->mean_speed_mps = decision_.speed_mps;
+  ++stats_.matched;
+  return Status::Ok;
+}
+
+Status CameraSpeedSource::pass_speed(const PassQuery& q, PassSpeed* out) {
+  out->clear();
+  decision_ = {};
+  const double q0 = static_cast<double>(q.t_start_ns) / kNsPerS;
+  const double q1 = static_cast<double>(q.t_end_ns) / kNsPerS;
+
+  // 1. The track (finished or still active) with the most forward measurements inside the
+  //    pass window: its accumulated mean over the window.
+  {
+    const WindowBest b = best_in_window(q);
+    if (b.found && b.all >= cfg_.min_pass_samples && b.mean > cfg_.min_speed_mps) {
+      const Entry* e = entry_of(b.track_id);
+      const float plane = e != nullptr ? e->track.plane_y_m : std::numeric_limits<float>::quiet_NaN();
+      mark_used(b.track_id);
+      return answer(b.track_id, plane, q, static_cast<float>(b.mean), b.all, 0.0, out);
+    }
+  }
+
+  // 2. By the view's time relationship: the usable track whose predicted laser interval overlaps
+  //    the pass most (unusable ones only name the reason for the fallback).
+  std::size_t best = cfg_.max_tracks, best_any = cfg_.max_tracks;
+  double best_overlap = -cfg_.match_slack_s, best_any_overlap = -cfg_.match_slack_s;
+  for (std::size_t i = 0; i < cfg_.max_tracks; ++i) {
+    const Entry& e = ring_[i];
+    if (!e.occupied || e.used) continue;
+    const SpeedTrack& t = e.track;
+    const bool usable = t.valid && std::isfinite(t.mean_speed_mps) && t.mean_speed_mps > cfg_.min_speed_mps;
+    const double ts = static_cast<double>(t.t_start_ns) / kNsPerS;
+    const double te = static_cast<double>(t.t_end_ns) / kNsPerS;
+    double p0 = ts, p1 = te;
+    const double v = usable ? t.mean_speed_mps : cfg_.configured_speed_mps;
+    if (std::isfinite(t.view_x_min_m) && std::isfinite(t.view_x_max_m) && v > 0.0) {
+      p0 = ts - t.view_x_min_m / v;
+      p1 = te - t.view_x_max_m / v;
+      if (p1 < p0) {  // a vehicle shorter than the view: use the middle of the span
+        const double mid = 0.5 * (p0 + p1);
+        p0 = p1 = mid;
+      }
+    }
+    // overlap (> 0) or minus the gap (< 0) between [p0, p1] and [q0, q1]
+    const double overlap = std::min(p1, q1) - std::max(p0, q0);
+    if (usable && overlap > best_overlap) {
+      best_overlap = overlap;
+      best = i;
+    }
+    if (overlap > best_any_overlap) {
+      best_any_overlap = overlap;
+      best_any = i;
+    }
+  }
+  if (best < cfg_.max_tracks) {
+    mark_used(ring_[best].track.id);
+    return answer(ring_[best].track.id, ring_[best].track.plane_y_m, q, ring_[best].track.mean_speed_mps, 0,
+                  best_overlap, out);
+  }
+
+  const char* why = nullptr;
+  if (best_any < cfg_.max_tracks) {
+    Entry& e = ring_[best_any];
+    mark_used(e.track.id);
+    why = e.track.issue == TrackIssue::Dark ? "track lost (dark)" : "track lost";
+    decision_.track_id = e.track.id;
+  } else if (state_ == CameraState::Missing) {
+    why = "camera missing";
+  } else if (state_ == CameraState::Dark) {
+    why = "camera dark";
+  } else {
+    why = "no camera track";
+  }
+
+  // 3. Fallbacks.
+  if (cfg_.fallback_last_good) {
+    const SpeedTrack* last = nullptr;
+    const auto max_age_ns = static_cast<std::int64_t>(cfg_.last_good_max_age_s * kNsPerS);
+    for (std::size_t i = 0; i < cfg_.max_tracks; ++i) {
+      const Entry& e = ring_[i];
+      if (!e.occupied || !e.track.valid || !(e.track.mean_speed_mps > cfg_.min_speed_mps)) continue;
+      if (e.track.t_end_ns > q.t_end_ns) continue;  // only estimates from before this pass ended
+      if (q.t_start_ns - e.track.t_end_ns > max_age_ns) continue;
+      if (!last || e.track.t_end_ns > last->t_end_ns) last = &e.track;
+    }
+    if (last) {
+      decision_.kind = SpeedSourceKind::LastGood;
+      decision_.speed_mps = last->mean_speed_mps;
+      decision_.reason = why;
+      out->kind = decision_.kind;
+      out->mean_speed_mps = decision_.speed_mps;
+      ++stats_.fallback_last_good;
+      return Status::Ok;
+    }
+  }
+  if (cfg_.fallback_configured) {
+    decision_.kind = SpeedSourceKind::Configured;
+    decision_.speed_mps = cfg_.configured_speed_mps;
+    decision_.reason = why;
+    out->kind = decision_.kind;
+    out->mean_speed_mps = decision_.speed_mps;
+    ++stats_.fallback_configured;
+    return Status::Ok;
+  }
+  decision_.reason = why;
+  ++stats_.not_found;
+  return Status::NotFound;
+}
+
+void pass_speed_from_profile(const SpeedTrack& t, const TrackSample* samples, std::size_t n, bool use_kalman,
+                             PassSpeed* out) {
+  out->clear();
+  out->kind = SpeedSourceKind::Camera;
+  if (!use_kalman) {
+    out->mean_speed_mps = t.mean_speed_mps;  // the seed's choice: one speed for the pass
+    return;
+  }
+  // NaN mean: the front end integrates the per-frame filtered speeds instead.
+  out->mean_speed_mps = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(samples[i].kalman_mps)) continue;
+    SpeedSample o;
+    o.t_ns = samples[i].t_ns;
+    o.speed_mps = samples[i].kalman_mps;
+    (void)out->samples.push_back(o);
+  }
+}
+
+}  // namespace avc::speed

@@ -1,0 +1,174 @@
+// The camera's answer to the laser front end's speed question (speed_source.hpp). The camera
+// thread hands over each finished speed track (avc/vision's SpeedEstimator) with its per-frame
+// measurements; they are kept in fixed rings. A vehicle's pass through the scan plane is
+// answered with the accumulated mean of the measured speed over the pass (Gómez et al. 2015
+// §2.1): the mean of the matched track's measurements taken during [t_start, t_end] of the pass
+// (a vehicle has one speed at a time, whichever part of it the camera sees), or, when the track
+// has too few measurements in that window, the mean over the whole track.
+//
+// Matching: the track with the most forward-speed measurements inside the pass window (ties:
+// the larger blob). Without such a track (a camera view away from x = 0, or summaries only),
+// the time relationship of the view (docs/camera.md): the ROI spans x in
+// [view_x_min_m, view_x_max_m] on the motion plane; a vehicle moving +x at speed v enters it with
+// its front at x_min at t_start and leaves it with its back at x_max at t_end, so the laser
+// (plane x = 0) should see it over [t_start - x_min / v, t_end - x_max / v]; the track whose
+// predicted interval overlaps the pass most is taken.
+// When no usable track matches (camera missing, dark, track lost, no track) the fallback is the
+// last good camera estimate, then the configured speed, and the answer says which one it is.
+// The front end should ask only once the camera has processed frames up to the pass's end plus
+// the time the vehicle needs to clear the view (ready()).
+//
+// Single-threaded: add_track/note_* and pass_speed are called from the same (processing) thread;
+// the camera thread hands finished SpeedTrack values over through a queue.
+#pragma once
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <span>
+
+#include "avc/speed/speed_source.hpp"
+#include "avc/speed/speed_track.hpp"
+
+namespace avc::speed {
+
+/// The camera's health as last reported by the camera thread.
+enum class CameraState : std::uint8_t { Unknown = 0, Ok, Missing, Dark };
+
+constexpr const char* to_string(CameraState s) {
+  switch (s) {
+    case CameraState::Unknown: return "unknown";
+    case CameraState::Ok: return "ok";
+    case CameraState::Missing: return "missing";
+    case CameraState::Dark: return "dark";
+  }
+  return "unknown";
+}
+
+struct CameraSpeedConfig {
+  std::size_t max_tracks = 64;          ///< finished tracks kept for matching (ring)
+  double match_slack_s = 1.0;           ///< allowed gap between predicted and laser intervals (s)
+  bool fallback_last_good = true;       ///< fall back to the last good camera estimate
+  double last_good_max_age_s = 600.0;   ///< ... if it is at most this old (s)
+  bool fallback_configured = true;      ///< then to configured_speed_mps (false: NotFound)
+  float configured_speed_mps = 2.78f;   ///< the configured speed (m/s); 10 km/h
+  float min_speed_mps = 0.1f;           ///< a track mean below this is not a pass (m/s)
+  /// Rescale a track's speed to the laser's lateral measurement: the side plane is taken at
+  /// y = q.far_side_y_m (else q.lateral_m + far_side_offset_m) and speed scales with the
+  /// camera-to-plane distance (exact for a plane parallel to the motion: all depths scale
+  /// together). Needs camera_y_m, and the plane the camera model assumed (plane_y_m, or the
+  /// track's).
+  bool rescale_with_laser = false;
+  float camera_y_m = std::numeric_limits<float>::quiet_NaN();  ///< camera centre y (m)
+  float plane_y_m = std::numeric_limits<float>::quiet_NaN();   ///< the camera model's side plane y (m)
+  float far_side_offset_m = 0.9f;       ///< far (camera-side) face = lateral_m + this (m), without far_side_y_m
+  double clear_view_s = 2.0;            ///< ready(): wait this long after the pass end (s), unless
+                                        ///< streamed measurements already cover the pass
+  std::size_t max_samples = 16384;      ///< per-frame measurements kept (ring; ~11 min at 25 fps)
+  double pass_window_pad_s = 0.1;       ///< the pass window is [t_start - pad, t_end + pad] (s)
+  std::uint32_t min_pass_samples = 5;   ///< fewer measurements in the window: whole-track mean
+};
+
+/// How the last pass_speed() was answered.
+struct SpeedDecision {
+  SpeedSourceKind kind = SpeedSourceKind::None;
+  float speed_mps = 0.f;
+  std::int64_t track_id = -1;   ///< matched camera track, or -1
+  const char* reason = "";      ///< "camera", or why a fallback was used
+  double overlap_s = 0.0;       ///< overlap of predicted and laser intervals (s), if matched
+  std::uint32_t pass_samples = 0;  ///< measurements averaged over the pass window (0: track mean)
+  float plane_scale = 1.f;      ///< laser-lateral rescale factor applied
+};
+
+struct CameraSpeedStats {
+  std::uint64_t tracks = 0;           ///< tracks added
+  std::uint64_t tracks_overwritten = 0;///< unmatched tracks pushed out of the ring
+  std::uint64_t matched = 0;          ///< passes answered with a camera track
+  std::uint64_t fallback_last_good = 0;
+  std::uint64_t fallback_configured = 0;
+  std::uint64_t not_found = 0;        ///< passes without any answer
+};
+
+class CameraSpeedSource final : public SpeedSource {
+ public:
+  explicit CameraSpeedSource(const CameraSpeedConfig& cfg = {});
+  ~CameraSpeedSource() override;
+  CameraSpeedSource(const CameraSpeedSource&) = delete;
+  CameraSpeedSource& operator=(const CameraSpeedSource&) = delete;
+
+  /// A finished camera track (valid or not) and its per-frame profile (measurements are copied
+  /// into the sample ring; may be empty). The oldest entries are overwritten when full.
+  void add_track(const SpeedTrack& t, std::span<const TrackSample> samples = {});
+  /// One measurement of track `track_id` (for a caller that streams them while the track is
+  /// still active; add_track() later, without the samples again). A pass whose window holds at
+  /// least min_pass_samples forward measurements of one track is answered from them at once,
+  /// before that track has finished.
+  void add_sample(std::uint32_t track_id, const TrackSample& s);
+  /// The camera thread's health at time t_ns (recording clock).
+  void note_camera_state(CameraState s, std::int64_t t_ns);
+  /// The camera has processed frames up to t_ns (recording clock).
+  void note_frame_time(std::int64_t t_ns) {
+    if (t_ns > camera_time_ns_) camera_time_ns_ = t_ns;
+  }
+  /// True once asking about `q` is final: the camera has processed frames up to
+  /// q.t_end_ns + pass_window_pad_s and one track has min_pass_samples forward measurements in
+  /// the pass window; or it has processed frames up to q.t_end_ns + clear_view_s; or it is
+  /// missing or dark.
+  bool ready(const PassQuery& q) const;
+
+  /// Matches the pass to a track or falls back; fills out->kind and out->mean_speed_mps
+  /// (no samples). NotFound only when both fallbacks are disabled. No allocation.
+  Status pass_speed(const PassQuery& q, PassSpeed* out) override;
+
+  const SpeedDecision& last_decision() const { return decision_; }
+  CameraSpeedStats stats() const { return stats_; }
+  CameraState camera_state() const { return state_; }
+  const CameraSpeedConfig& config() const { return cfg_; }
+
+ private:
+  struct Entry {
+    SpeedTrack track;
+    bool used = false;
+    bool occupied = false;
+  };
+  struct Sample {
+    std::uint32_t track_id = 0;
+    std::int64_t t_ns = 0;
+    float speed_mps = 0.f;
+  };
+  struct WindowBest {
+    std::uint32_t track_id = 0;
+    std::uint32_t forward = 0;  ///< forward measurements in the window
+    std::uint32_t all = 0;      ///< all measurements in the window
+    double mean = 0.0;          ///< their accumulated mean
+    bool found = false;
+  };
+  WindowBest best_in_window(const PassQuery& q) const;
+  bool id_used(std::uint32_t id) const;
+  void mark_used(std::uint32_t id);
+  const Entry* entry_of(std::uint32_t id) const;
+  Status answer(std::uint32_t track_id, float plane_y_m, const PassQuery& q, float speed, std::uint32_t n_pass,
+                double overlap, PassSpeed* out);
+  CameraSpeedConfig cfg_;
+  std::unique_ptr<Entry[]> ring_;
+  std::size_t head_ = 0;  ///< next slot to write
+  std::unique_ptr<Sample[]> samples_;
+  std::size_t sample_head_ = 0, sample_count_ = 0;
+  CameraState state_ = CameraState::Unknown;
+  std::int64_t state_t_ns_ = 0;
+  std::int64_t camera_time_ns_ = std::numeric_limits<std::int64_t>::min();
+  SpeedDecision decision_{};
+  CameraSpeedStats stats_{};
+  static constexpr std::size_t kUsedIds = 64;  ///< tracks answered before they finished
+  std::array<std::uint32_t, kUsedIds> used_ids_{};
+  std::size_t used_head_ = 0, used_n_ = 0;
+};
+
+/// Fills `out` from a track for registration experiments (the seed's finding): kind Camera and
+/// either the accumulated mean (use_kalman = false: mean_speed_mps, no samples) or the per-frame
+/// Kalman-filtered speeds (use_kalman = true: samples, mean NaN so the front end integrates them).
+void pass_speed_from_profile(const SpeedTrack& t, const TrackSample* samples, std::size_t n,
+                             bool use_kalman, PassSpeed* out);
+
+}  // namespace avc::speed

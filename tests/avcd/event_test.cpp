@@ -1,0 +1,191 @@
+// Event JSON Lines serialiser: round trip through nlohmann-json (an independent parser),
+// escaping, non-finite numbers, buffer too small, no heap allocation.
+#include "avc/pipeline/event.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <random>
+#include <string>
+
+#include "avc/pipeline/latency_stats.hpp"
+#include "support/alloc_counter.hpp"
+
+namespace {
+
+using avc::pipeline::Event;
+using avc::pipeline::format_event_json;
+using avc::pipeline::kMaxEventJsonBytes;
+
+Event sample_event(std::mt19937& rng) {
+  std::uniform_real_distribution<float> u(0.f, 1.f);
+  Event e;
+  e.id = rng();
+  e.class_id = static_cast<int>(rng() % avc::kNumClasses);
+  float sum = 0.f;
+  for (auto& s : e.scores) sum += (s = u(rng));
+  for (auto& s : e.scores) s /= sum;
+  e.confidence = e.scores[static_cast<std::size_t>(e.class_id)];
+  e.head = "svm";
+  e.model_id = "0123456789abcdef";
+  e.speed_mps = 30.f * u(rng);
+  e.speed_source = "camera";
+  e.length_m = 20.f * u(rng);
+  e.width_m = 3.f * u(rng);
+  e.height_m = 4.f * u(rng);
+  e.t_start_s = 3600.0 * u(rng);
+  e.t_end_s = e.t_start_s + 2.0;
+  e.latency_ms = 100.f * u(rng);
+  e.compute_ms = 10.f * u(rng);
+  e.n_scans = static_cast<std::uint32_t>(rng() % 2000);
+  e.n_points = static_cast<std::uint32_t>(rng() % 200000);
+  e.truncated = (rng() & 1) != 0;
+  return e;
+}
+
+TEST(EventJson, RoundTripThroughAnIndependentParser) {
+  std::mt19937 rng(12345);
+  char buf[kMaxEventJsonBytes];
+  for (int trial = 0; trial < 500; ++trial) {
+    const Event e = sample_event(rng);
+    const std::size_t n = format_event_json(e, buf);
+    ASSERT_GT(n, 0u);
+    ASSERT_EQ(buf[n - 1], '\n');
+    for (std::size_t i = 0; i + 1 < n; ++i) ASSERT_NE(buf[i], '\n') << "one line per event";
+    const auto j = nlohmann::json::parse(std::string(buf, n - 1));
+    ASSERT_TRUE(j.is_object());
+    EXPECT_EQ(j.at("id").get<std::uint64_t>(), e.id);
+    EXPECT_EQ(j.at("class").get<std::string>(), avc::kClassNames[e.class_id]);
+    EXPECT_NEAR(j.at("confidence").get<double>(), e.confidence, 5e-5);
+    const auto& scores = j.at("scores");
+    ASSERT_EQ(scores.size(), static_cast<std::size_t>(avc::kNumClasses));
+    for (int c = 0; c < avc::kNumClasses; ++c)
+      EXPECT_NEAR(scores.at(avc::kClassNames[c]).get<double>(), e.scores[static_cast<std::size_t>(c)], 5e-5);
+    EXPECT_EQ(j.at("head").get<std::string>(), "svm");
+    EXPECT_EQ(j.at("model_id").get<std::string>(), "0123456789abcdef");
+    EXPECT_NEAR(j.at("speed_mps").get<double>(), e.speed_mps, 5e-4);
+    EXPECT_EQ(j.at("speed_source").get<std::string>(), "camera");
+    EXPECT_NEAR(j.at("length_m").get<double>(), e.length_m, 5e-4);
+    EXPECT_NEAR(j.at("width_m").get<double>(), e.width_m, 5e-4);
+    EXPECT_NEAR(j.at("height_m").get<double>(), e.height_m, 5e-4);
+    EXPECT_NEAR(j.at("t_start_s").get<double>(), e.t_start_s, 5e-7);
+    EXPECT_NEAR(j.at("t_end_s").get<double>(), e.t_end_s, 5e-7);
+    EXPECT_NEAR(j.at("latency_ms").get<double>(), e.latency_ms, 5e-4);
+    EXPECT_NEAR(j.at("compute_ms").get<double>(), e.compute_ms, 5e-4);
+    EXPECT_EQ(j.at("scans").get<std::uint32_t>(), e.n_scans);
+    EXPECT_EQ(j.at("points").get<std::uint32_t>(), e.n_points);
+    EXPECT_EQ(j.at("truncated").get<bool>(), e.truncated);
+  }
+}
+
+TEST(EventJson, KeysInDocumentedOrder) {
+  Event e;
+  e.class_id = 7;
+  char buf[kMaxEventJsonBytes];
+  const std::size_t n = format_event_json(e, buf);
+  ASSERT_GT(n, 0u);
+  const std::string s(buf, n);
+  const char* keys[] = {"\"id\"", "\"class\"", "\"confidence\"", "\"scores\"", "\"head\"",
+                        "\"model_id\"", "\"speed_mps\"", "\"speed_source\"", "\"length_m\"",
+                        "\"width_m\"", "\"height_m\"", "\"t_start_s\"", "\"t_end_s\"",
+                        "\"latency_ms\"", "\"compute_ms\"", "\"scans\"", "\"points\"", "\"truncated\""};
+  std::size_t at = 0;
+  for (const char* k : keys) {
+    const auto p = s.find(k, at);
+    ASSERT_NE(p, std::string::npos) << k;
+    at = p;
+  }
+  EXPECT_NE(s.find("\"class\":\"sedan\""), std::string::npos);
+}
+
+TEST(EventJson, EscapesNonFiniteAndUnknownClass) {
+  Event e;
+  e.class_id = avc::pipeline::kUnknownClass;
+  e.head = "a\"b\\c\x01";
+  e.model_id = "tab\there";
+  e.speed_mps = std::numeric_limits<float>::quiet_NaN();
+  e.length_m = std::numeric_limits<float>::infinity();
+  e.width_m = -0.00001f;  // rounds to zero: printed without a sign
+  e.t_end_s = 1e40;      // huge: scientific notation, still JSON
+  char buf[kMaxEventJsonBytes];
+  const std::size_t n = format_event_json(e, buf);
+  ASSERT_GT(n, 0u);
+  const auto j = nlohmann::json::parse(std::string(buf, n));
+  EXPECT_EQ(j.at("class").get<std::string>(), "unknown");
+  EXPECT_EQ(j.at("head").get<std::string>(), "a\"b\\c\x01");
+  EXPECT_EQ(j.at("model_id").get<std::string>(), "tab\there");
+  EXPECT_TRUE(j.at("speed_mps").is_null());
+  EXPECT_TRUE(j.at("length_m").is_null());
+  EXPECT_EQ(std::string(buf, n).find("-0.000"), std::string::npos);
+  EXPECT_NEAR(j.at("t_end_s").get<double>(), 1e40, 1e34);
+}
+
+TEST(EventJson, TooSmallBufferIsRefusedNotOverrun) {
+  std::mt19937 rng(7);
+  const Event e = sample_event(rng);
+  char full[kMaxEventJsonBytes];
+  const std::size_t n = format_event_json(e, full);
+  ASSERT_GT(n, 10u);
+  // Every shorter buffer is refused, and nothing is written past its end.
+  for (std::size_t cap = 0; cap < n; cap += 7) {
+    std::string guard(n + 16, '#');
+    EXPECT_EQ(format_event_json(e, std::span<char>(guard.data(), cap)), 0u) << cap;
+    for (std::size_t i = cap; i < guard.size(); ++i) ASSERT_EQ(guard[i], '#') << "overrun at " << i;
+  }
+  EXPECT_EQ(format_event_json(e, std::span<char>(full, n)), n);  // exactly enough is enough
+}
+
+TEST(EventJson, LongestEventFitsTheDocumentedMaximum) {
+  Event e;
+  e.id = std::numeric_limits<std::uint64_t>::max();
+  e.class_id = 5;  // "hatchback", the longest name
+  e.confidence = -9.9e14f;
+  for (auto& s : e.scores) s = -9.9e14f;
+  e.head = std::string(100, '\x01');  // every char escaped to 6
+  e.model_id = std::string(100, '"');
+  e.speed_source = std::string(100, '\x1f');
+  e.speed_mps = e.length_m = e.width_m = e.height_m = e.latency_ms = e.compute_ms = -9.9e14f;
+  e.t_start_s = e.t_end_s = -9.99e14;
+  e.n_scans = e.n_points = std::numeric_limits<std::uint32_t>::max();
+  e.truncated = false;
+  char buf[kMaxEventJsonBytes];
+  const std::size_t n = format_event_json(e, buf);
+  EXPECT_GT(n, 0u);
+  EXPECT_TRUE(nlohmann::json::accept(std::string(buf, n)));
+}
+
+TEST(EventJson, NoHeapAllocation) {
+  std::mt19937 rng(99);
+  Event events[16];
+  for (auto& e : events) e = sample_event(rng);
+  char buf[kMaxEventJsonBytes];
+  std::size_t total = 0;
+  avc::test::AllocScope scope;
+  for (int i = 0; i < 2000; ++i) total += format_event_json(events[i % 16], buf);
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_GT(total, 0u);
+}
+
+TEST(LatencyStats, MedianOverWindowAndMax) {
+  avc::pipeline::LatencyStats s;
+  EXPECT_EQ(s.p50_ms(), 0.f);
+  for (int i = 1; i <= 5; ++i) s.add(static_cast<float>(i));
+  EXPECT_EQ(s.p50_ms(), 3.f);
+  EXPECT_EQ(s.max_ms(), 5.f);
+  // Fill the window with 100s: the old samples leave the median, the max stays.
+  for (std::size_t i = 0; i < avc::pipeline::LatencyStats::kWindow; ++i) s.add(1.f);
+  EXPECT_EQ(s.p50_ms(), 1.f);
+  EXPECT_EQ(s.max_ms(), 5.f);
+  avc::test::AllocScope scope;
+  float acc = 0.f;
+  for (int i = 0; i < 100; ++i) {
+    s.add(static_cast<float>(i));
+    acc += s.p50_ms();
+  }
+  EXPECT_EQ(scope.count(), 0u);
+  EXPECT_GT(acc, 0.f);
+}
+
+}  // namespace

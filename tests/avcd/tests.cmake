@@ -1,0 +1,50 @@
+# avcd: queues, events, config, event log durability, the program end to end.
+# Until tools/avcd/CMakeLists.txt includes app.cmake, pull it in here.
+if(NOT TARGET avcd_app)
+  include(${PROJECT_SOURCE_DIR}/tools/avcd/app.cmake)
+endif()
+
+avc_add_test(avcd_pipeline_test
+  SOURCES avcd/spsc_queue_test.cpp avcd/event_test.cpp
+  DEPS avc::pipeline
+  TIMEOUT 120)
+
+avc_add_test(avcd_config_test
+  SOURCES avcd/config_test.cpp avcd/json_lite_test.cpp
+  DEPS avcd_app
+  TIMEOUT 60)
+
+# Event log (durability, kill -9), sd_notify, stop signals, status line.
+avc_add_test(avcd_event_log_test
+  SOURCES avcd/event_log_test.cpp avcd/daemon_test.cpp
+  DEPS avcd_app_base avc::pipeline
+  TIMEOUT 300)
+
+# End to end on a simulated session (host only: it runs avc-sim and the avcd program).
+if(NOT CMAKE_CROSSCOMPILING AND TARGET avc-sim)
+  avc_add_test(avcd_replay_test
+    SOURCES avcd/replay_test.cpp
+    DEPS avcd_app avc::model avc::bow
+    LABELS e2e
+    TIMEOUT 1500)
+  target_include_directories(avcd_replay_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/avcd)
+  add_dependencies(avcd_replay_test avc-sim avcd)
+  # Three ctest entries over the one executable, so that ctest -j runs them side by side:
+  # the replay itself, the durability tests (kill -9, SIGTERM), the camera path and live mode.
+  set_tests_properties(avcd_replay_test PROPERTIES
+    ENVIRONMENT "GTEST_FILTER=AvcdReplay.InProcessEvents*:AvcdReplay.Program*:AvcdReplay.Refuses*:AvcdReplay.BadConfig*")
+  add_test(NAME avcd_replay_durability_test COMMAND avcd_replay_test
+           --gtest_filter=AvcdReplay.Kill*:AvcdReplay.Sigterm*)
+  add_test(NAME avcd_camera_live_test COMMAND avcd_replay_test
+           --gtest_filter=AvcdReplay.InProcessCamera*:AvcdLive.*)
+  set_tests_properties(avcd_replay_durability_test avcd_camera_live_test PROPERTIES
+    TIMEOUT 1500 LABELS "e2e" SKIP_RETURN_CODE 77)
+endif()
+
+# The .deb (cmake/Packaging.cmake): built with CPack from this tree and checked with dpkg-deb.
+if(TARGET avcd)
+  add_test(NAME avcd_package_test
+           COMMAND ${PROJECT_SOURCE_DIR}/tools/avcd/dist/check_package.sh
+                   ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_SYSTEM_PROCESSOR})
+  set_tests_properties(avcd_package_test PROPERTIES TIMEOUT 120 LABELS package)
+endif()

@@ -1,0 +1,35 @@
+# Camera HAL, GPIO, speed (Kalman, accumulated mean, camera SpeedSource) and the vision
+# estimator (docs/camera.md, docs/gpio.md). Portable tests also run on the aarch64 build under
+# qemu; the CCTV clip and simulator-session tests need host data and tools (host only).
+avc_add_test(camera_hal_test SOURCES camera/camera_hal_test.cpp DEPS avc::hal_camera avc::rec LABELS camera TIMEOUT 60)
+avc_add_test(gpio_test SOURCES camera/gpio_test.cpp DEPS avc::hal_gpio LABELS camera TIMEOUT 60)
+avc_add_test(speed_test SOURCES camera/speed_test.cpp DEPS avc::speed LABELS camera TIMEOUT 60)
+if(TARGET avc::vision)
+  avc_add_test(vision_mask_test SOURCES camera/mask_test.cpp DEPS avc::vision LABELS camera TIMEOUT 120)
+  avc_add_test(vision_estimator_test
+    SOURCES camera/estimator_test.cpp camera/aligned_alloc_counter.cpp
+    DEPS avc::vision avc::speed avc::opencv LABELS camera TIMEOUT 600
+    ARGS --gtest_filter=-*AccumulatedMeanRegisters*:*AllocationsPerFrame*)
+  # The same executable, its two longest tests registered apart (ctest -j runs them in parallel;
+  # under qemu each takes a minute or two).
+  add_test(NAME vision_finding_test COMMAND vision_estimator_test --gtest_filter=*AccumulatedMeanRegisters*)
+  add_test(NAME vision_alloc_test COMMAND vision_estimator_test --gtest_filter=*AllocationsPerFrame*)
+  set_tests_properties(vision_finding_test vision_alloc_test PROPERTIES TIMEOUT 600 LABELS camera SKIP_RETURN_CODE 77)
+endif()
+if(TARGET avc::vision AND NOT CMAKE_CROSSCOMPILING)
+  # Host data and tools: the CCTV clip through ffmpeg (skips with a message without ffmpeg).
+  avc_add_test(vision_cctv_test SOURCES camera/cctv_test.cpp DEPS avc::vision avc::hal_camera LABELS camera host TIMEOUT 300)
+endif()
+if(TARGET avc::vision AND NOT CMAKE_CROSSCOMPILING AND AVC_BUILD_TOOLS)
+  # Simulated sessions from avc-sim (same build): speed error, the seed's finding.
+  find_package(nlohmann_json 3 REQUIRED)
+  avc_add_test(vision_sim_test SOURCES camera/sim_session_test.cpp
+    DEPS avc::vision avc::hal_camera nlohmann_json::nlohmann_json LABELS camera host sim TIMEOUT 900)
+  # GCC 12's -Wrestrict false positive on std::string concatenation at -O3 (GCC bug 105329).
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(vision_sim_test PRIVATE -Wno-restrict)
+  endif()
+  if(TARGET avc-sim)
+    add_dependencies(vision_sim_test avc-sim)
+  endif()
+endif()

@@ -1,0 +1,36 @@
+# avcd's run / replay / info commands as a static library (included by tools/avcd/CMakeLists.txt; main.cpp dispatches to tools/avcd/app/commands.hpp).
+# Optional modules are linked when their targets exist, so this file configures at any stage
+# of the tree (AVCD_HAVE_<X> compile definitions tell the sources which ones are present).
+set(_avcd_app_dir ${CMAKE_CURRENT_LIST_DIR}/app)
+find_package(Threads REQUIRED)
+# The parts that need no other stage: durable event log, counters and status line, signals and
+# sd_notify.
+add_library(avcd_app_base STATIC
+  ${_avcd_app_dir}/event_log.cpp
+  ${_avcd_app_dir}/status.cpp
+  ${_avcd_app_dir}/daemon.cpp)
+target_include_directories(avcd_app_base PUBLIC ${_avcd_app_dir})
+target_link_libraries(avcd_app_base PUBLIC avc::pipeline)
+avc_set_target_defaults(avcd_app_base)
+
+add_library(avcd_app STATIC
+  ${_avcd_app_dir}/config.cpp
+  ${_avcd_app_dir}/json_lite.cpp
+  ${_avcd_app_dir}/runtime.cpp
+  ${_avcd_app_dir}/run.cpp
+  ${_avcd_app_dir}/replay.cpp
+  ${_avcd_app_dir}/info.cpp)
+# tools/ for model/model_file.hpp (the header-only .avcm reader shared with the model tools).
+target_include_directories(avcd_app PUBLIC ${_avcd_app_dir} PRIVATE ${PROJECT_SOURCE_DIR}/tools)
+target_link_libraries(avcd_app PUBLIC avcd_app_base avc::pipeline avc::lms200 avc::rec avc::hal
+                      avc::cloud avc::features avc::bow avc::model avc::speed
+                      avc::hal_serial avc::hal_lms200 avc::hal_recording avc::hal_camera avc::hal_gpio
+                      Threads::Threads)
+foreach(_dep IN ITEMS vision)
+  if(TARGET avc_${_dep})
+    target_link_libraries(avcd_app PUBLIC avc::${_dep})
+    string(TOUPPER ${_dep} _DEP)
+    target_compile_definitions(avcd_app PUBLIC AVCD_HAVE_${_DEP}=1)
+  endif()
+endforeach()
+avc_set_target_defaults(avcd_app)

@@ -1,0 +1,66 @@
+// avcd's run time: the three threads and what joins them (docs/avcd.md, "Threads").
+//
+//   serial thread      live: the LMS200 driver (hal/lms200) over the configured port, which
+//                      detects, configures and reconnects with backoff by itself;
+//                      replay: the session's serial.avcrec decoded as the driver decodes
+//                      (hal/recording_decode), at its recorded pace (--realtime) or at once.
+//                      Each B0 scan goes into the scan queue (SpscRing, drop-newest, counted).
+//   camera thread      live: V4L2 (hal/camera); replay: the session's frames.avcf. Each frame
+//                      goes through the speed estimator (avc/vision: MOG2, KLT, Kalman,
+//                      accumulated mean); finished speed tracks, frame times and the camera's
+//                      health go into the camera queue (SpscRing).
+//   processing thread  the VehiclePipeline (front end -> descriptors -> classifier), the speed
+//                      source (camera tracks matched by time, or the fallback), the event log
+//                      (write + fdatasync per event), stdout, and the GPIO lines.
+//   main thread        signals (SIGTERM/SIGINT: stop, drain, flush, exit 0), the status line,
+//                      the systemd watchdog.
+// Replay without --realtime never drops: the producers wait for room instead (backpressure),
+// so a replay gives the same events whatever the machine's speed.
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "config.hpp"
+#include "status.hpp"
+
+namespace avcd {
+
+struct RunMode {
+  bool replay = false;
+  std::string session_dir;       ///< replay: serial.avcrec, frames.avcf, scene.json, truth.json
+  bool realtime = false;         ///< replay: original timing (else as fast as possible)
+  std::string speed = "camera";  ///< replay: camera (frames.avcf), truth (truth.json), config
+  std::string gpio_log;          ///< "" none; "-" stderr; else a file: every GPIO line change
+  bool print_summary = true;     ///< final status line on stderr
+};
+
+/// Test hooks: per-thread heap allocation counting after warm-up (tests/avcd links
+/// tests/support/alloc_counter). Null members: not measured.
+struct AllocHooks {
+  void (*begin)() = nullptr;            ///< start counting on the calling thread
+  std::uint64_t (*count)() = nullptr;   ///< allocations on the calling thread since begin()
+};
+
+struct RunResult {
+  int exit_code = 0;
+  CountersSnapshot counters{};
+  static constexpr std::uint64_t kNotMeasured = ~0ull;
+  std::uint64_t allocs_serial = kNotMeasured;      ///< serial thread, after its first scan
+  std::uint64_t allocs_processing = kNotMeasured;  ///< processing thread, after the first event
+  std::uint64_t allocs_camera = kNotMeasured;      ///< camera thread, after the warm-up frames
+  std::uint64_t frames_measured = 0;               ///< frames counted in allocs_camera
+  std::uint64_t events_measured = 0;               ///< events counted in allocs_processing
+  std::uint64_t scans_measured = 0;                ///< scans counted in allocs_serial
+  std::string error;                               ///< why it failed (also on stderr)
+};
+
+/// Runs until a stop signal (live) or the end of the session (replay).
+/// @return the exit code: 0 clean stop / end; 1 runtime failure (event log, GPIO, devices);
+/// 2 refused at start (model corrupt or mismatched, bad session, bad backend).
+int run_pipeline(const AvcdConfig& cfg, const RunMode& mode, const AllocHooks* hooks, RunResult* result);
+
+/// Replay: copies the scanner mount, range calibration, lane and camera calibration of a
+/// session's scene.json into `cfg` (the session says how it was recorded). @return "" or why not.
+std::string apply_scene_json(const std::string& scene_path, AvcdConfig* cfg);
+
+}  // namespace avcd

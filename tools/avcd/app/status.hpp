@@ -1,0 +1,59 @@
+// Run-time counters shared by avcd's threads, and the status line printed from them
+// (docs/avcd.md, "Status line"). Each counter has one writer thread; every thread may read.
+#pragma once
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+
+namespace avcd {
+
+/// Relaxed atomics: the status line needs consistent-enough figures, not a global order.
+struct Counters {
+  // serial reader thread
+  std::atomic<std::uint64_t> bytes{0};        ///< device->host bytes read
+  std::atomic<std::uint64_t> telegrams{0};    ///< valid telegrams decoded
+  std::atomic<std::uint64_t> scans{0};        ///< B0 scans decoded
+  std::atomic<std::uint64_t> crc_errors{0};
+  std::atomic<std::uint64_t> resyncs{0};
+  std::atomic<std::uint64_t> reconnects{0};   ///< link re-initialisations by the driver
+  std::atomic<std::uint64_t> scan_drops{0};   ///< scans refused by a full scan queue
+  std::atomic<bool> serial_up{false};         ///< the driver is streaming
+  // camera thread
+  std::atomic<std::uint64_t> frames{0};       ///< frames captured
+  std::atomic<std::uint64_t> camera_faults{0};///< camera losses (open failure, timeout, error)
+  std::atomic<std::uint64_t> frame_drops{0};  ///< frames refused by a full frame queue
+  std::atomic<bool> camera_up{false};
+  // processing thread
+  std::atomic<std::uint64_t> vehicles{0};         ///< vehicles segmented (events + discarded)
+  std::atomic<std::uint64_t> vehicles_discarded{0}; ///< too short / too few points (no event)
+  std::atomic<std::uint64_t> truncated{0};        ///< vehicles cut by a configured maximum
+  std::atomic<std::uint64_t> events{0};           ///< events synced to the log
+  std::atomic<std::uint64_t> event_log_errors{0}; ///< appends that failed (event on stdout only)
+  std::atomic<std::uint64_t> speed_fallbacks{0};  ///< vehicles registered with a fallback speed
+  std::atomic<std::uint64_t> frames_processed{0};
+  std::atomic<std::uint64_t> scans_processed{0};
+  std::atomic<float> latency_p50_ms{0.f};         ///< over the last 1024 events
+  std::atomic<float> latency_max_ms{0.f};         ///< since start
+  std::atomic<std::uint64_t> loop_iterations{0};  ///< processing liveness (watchdog)
+};
+
+/// A plain copy of the counters for formatting.
+struct CountersSnapshot {
+  std::uint64_t bytes, telegrams, scans, crc_errors, resyncs, reconnects, scan_drops;
+  bool serial_up;
+  std::uint64_t frames, camera_faults, frame_drops;
+  bool camera_up;
+  std::uint64_t vehicles, vehicles_discarded, truncated, events, event_log_errors, speed_fallbacks;
+  std::uint64_t frames_processed, scans_processed;
+  float latency_p50_ms, latency_max_ms;
+};
+CountersSnapshot snapshot(const Counters& c);
+
+/// One line, no newline, e.g.
+/// "avcd status t=10.0s serial=up scans=750 telegrams=750 crc_errors=0 resyncs=0 reconnects=0
+///  camera=up frames=250 camera_faults=0 vehicles=3 events=3 drops=0/0 speed_fallbacks=0
+///  latency_ms=4.1/9.8"  (drops = scans/frames; latency = p50/max).
+/// @return characters written (truncated to size - 1, always NUL-terminated).
+std::size_t format_status_line(const CountersSnapshot& s, double uptime_s, char* out, std::size_t size);
+
+}  // namespace avcd
