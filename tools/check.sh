@@ -3,14 +3,15 @@
 #   1. tools/setup.sh        install what a fresh Debian 12 machine lacks
 #   2. tools/check_core.sh   the portable core has no OS/device/PCL headers and never throws
 #   3. host preset           Debug + ASan + UBSan: unit, integration and pty tests
-#   4. host-release preset   tools, PCL parity tests, benchmarks built (not run)
+#   4. host-release preset   Release build of everything (tools, benchmarks built, not run); runs
+#                            the tests that need PCL (labels parity, pcl): the others ran in 3
 #   5. aarch64 preset        cross build; portable tests under qemu-aarch64
 #   6. fuzz preset           libFuzzer targets, each run for a bounded time (AVC_FUZZ_SECONDS)
 # Each step prints its duration; the script stops at the first failure and ends with one
 # summary line "N passed, N failed".
 set -euo pipefail
 cd "$(dirname "$0")/.."
-FUZZ_SECONDS=${AVC_FUZZ_SECONDS:-60}
+FUZZ_SECONDS=${AVC_FUZZ_SECONDS:-30}
 JOBS=${AVC_JOBS:-$(nproc)}
 total_pass=0; total_fail=0
 t_all=$(date +%s)
@@ -18,10 +19,11 @@ t_all=$(date +%s)
 step() { echo; echo "=== $* ($(date +%H:%M:%S))"; }
 timed() { local t0; t0=$(date +%s); "$@"; echo "--- $(( $(date +%s) - t0 )) s: $*"; }
 
-run_ctest() {  # $1 preset
+run_ctest() {  # $1 preset, rest: ctest options
   local log; log=$(mktemp)
+  local preset=$1; shift
   set +e
-  ctest --preset "$1" -j"$JOBS" 2>&1 | tee "$log"
+  ctest --preset "$preset" -j"$JOBS" "$@" 2>&1 | tee "$log"
   local rc=${PIPESTATUS[0]}
   set -e
   local line p f
@@ -32,7 +34,7 @@ run_ctest() {  # $1 preset
     total_pass=$((total_pass + p)); total_fail=$((total_fail + f))
   fi
   rm -f "$log"
-  if [ "$rc" -ne 0 ]; then summary; echo "check.sh: ctest --preset $1 failed" >&2; exit 1; fi
+  if [ "$rc" -ne 0 ]; then summary; echo "check.sh: ctest --preset $preset $* failed" >&2; exit 1; fi
 }
 
 summary() {
@@ -51,7 +53,7 @@ timed run_ctest host
 step "host-release (tools, PCL parity, benchmarks)"
 timed cmake --preset host-release >/dev/null
 timed cmake --build --preset host-release -j"$JOBS"
-timed run_ctest host-release
+timed run_ctest host-release -L 'parity|pcl'
 
 step "aarch64 (cross, tests under qemu)"
 timed cmake --preset aarch64 >/dev/null

@@ -143,4 +143,48 @@ TEST(Tool, FpfhWithGivenNormalsMatchesPclGolden) {
   }
 }
 
+// The whole path from raw points: normals computed by the tool (--normal-radius, --viewpoint),
+// keypoints by --voxel (uniform sampling), FPFH at them (--radius): the keypoints are PCL's and
+// every descriptor matches PCL's within 1e-3.
+TEST(Tool, FpfhFromRawPointsWithVoxelKeypointsMatchesPclGolden) {
+  const std::string name = "sedan_crop";
+  const auto cloud = avc::test::golden::read_rows(kGolden + name + ".cloud.txt");
+  const auto nrm = avc::test::golden::read_rows(kGolden + name + ".pcl_normals.txt");
+  const auto keys = avc::test::golden::read_rows(kGolden + name + ".pcl_keypoints.txt");
+  const auto ref = avc::test::golden::read_rows(kGolden + name + ".pcl_fpfh.txt");
+  const auto par = avc::test::golden::read_rows(kGolden + name + ".params.txt")[0];
+  ASSERT_FALSE(cloud.empty());
+  // input index -> PCL surface index (finite points whose PCL normal is defined)
+  std::vector<long> surface_of(cloud.size(), -1);
+  {
+    std::FILE* f = std::fopen(tmp("raw.txt").c_str(), "w");
+    std::size_t j = 0;
+    long s_idx = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      const auto& p = cloud[i];
+      std::fprintf(f, "%.9g %.9g %.9g\n", p[0], p[1], p[2]);
+      if (!(std::isfinite(p[0]) && std::isfinite(p[1]) && std::isfinite(p[2]))) continue;
+      if (std::isfinite(nrm[j++][0])) surface_of[i] = s_idx++;
+    }
+    std::fclose(f);
+  }
+  char args[256];
+  std::snprintf(args, sizeof args, " --normal-radius %.9g --radius %.9g --voxel %.9g --viewpoint %.9g,%.9g,%.9g", par[0],
+                par[1], par[2], par[3], par[4], par[5]);
+  const ToolRun r = run("fpfh --in " + tmp("raw.txt") + args);
+  ASSERT_EQ(r.rc, 0) << last_stderr();
+  const auto got = rows(r.out);
+  ASSERT_EQ(got.size(), ref.size()) << "keypoints: ours vs PCL's UniformSampling";
+  double worst = 0;
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    ASSERT_EQ(got[i].size(), 34u) << "index + 33 values";
+    const auto in = static_cast<std::size_t>(got[i][0]);
+    ASSERT_LT(in, cloud.size());
+    EXPECT_EQ(surface_of[in], static_cast<long>(keys[i][0])) << "keypoint " << i;
+    for (std::size_t b = 0; b < 33; ++b) worst = std::max(worst, std::fabs(got[i][b + 1] - ref[i][b]));
+  }
+  EXPECT_LE(worst, 1e-3);
+  std::printf("avc-features fpfh --voxel on %s: %zu keypoints, max |diff| to PCL %.3g\n", name.c_str(), got.size(), worst);
+}
+
 }  // namespace

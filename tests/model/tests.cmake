@@ -5,3 +5,9 @@ avc_add_test(model_tiny_blob_test SOURCES model/tiny_blob_test.cpp DEPS avc::bow
 # The shipped models/default.avcm: loads, under 2 MB, bound to the running defaults (fails until the
 # model is rebuilt after a front-end or descriptor default changes).
 avc_add_test(model_default_test SOURCES model/default_model_test.cpp DEPS avc::bow avc::model LABELS model TIMEOUT 120)
+# The host model compiler end to end (build twice -> identical bytes, inspect, verify against
+# PCL, avcd info, avc-eval report): host-release only (PCL), tools built.
+if(AVC_WITH_PCL AND NOT CMAKE_CROSSCOMPILING AND TARGET avc-model AND TARGET avc-eval AND TARGET avc-sim AND TARGET avcd)
+  add_test(NAME model_compiler_test COMMAND ${CMAKE_CURRENT_LIST_DIR}/compiler_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+  set_tests_properties(model_compiler_test PROPERTIES TIMEOUT 900 LABELS "model;host;pcl")
+endif()

@@ -103,6 +103,15 @@ Status VehiclePipeline::next_event(speed::SpeedSource& source, Event* out) {
 
   // Descriptors of the vehicle cloud, as the model compiler computes them (tools/model).
   const Status ds = descriptors_.compute(v.points.span());
+  // A descriptor maximum exceeded (counted by the workspace, never written past) cuts the
+  // vehicle short as a front-end maximum does: the event says so and the status line counts it.
+  const features::DescriptorStats& dst = descriptors_.stats();
+  if (dst.points_over_capacity > 0 || dst.keypoints_over_capacity > 0 || dst.neighbour_overflow > 0 ||
+      dst.keypoint_neighbour_overflow > 0 || dst.voxel_overflow > 0 || dst.spfh_count_saturated > 0) {
+    ++stats_.descriptor_capacity_hits;
+    if (!out->truncated) ++stats_.truncated;
+    out->truncated = true;
+  }
   if (ds != Status::Ok || !descriptors_.vfh_valid()) {
     ++stats_.descriptor_failures;
     ++stats_.unclassified;

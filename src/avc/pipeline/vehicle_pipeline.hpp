@@ -51,6 +51,8 @@ struct VehiclePipelineStats {
   std::uint64_t classify_failures = 0;  ///< Classifier::classify refused the vehicle
   std::uint64_t speed_fallbacks = 0;    ///< events whose speed did not come from the camera or truth
   std::uint64_t truncated = 0;          ///< events flagged truncated (a capacity cut the vehicle)
+  std::uint64_t descriptor_capacity_hits = 0;  ///< of those: a descriptor maximum (points, keypoints,
+                                              ///< neighbours, voxels) was exceeded (DescriptorStats)
 };
 
 class VehiclePipeline {

@@ -577,10 +577,15 @@ bool Processor::emit_ready(bool final_pass) {
     e.compute_ms = static_cast<float>(static_cast<double>(monotonic_ns() - t_begin) * 1e-6);
     // Vehicles the front end dropped inside pop_vehicle (no usable speed, too short) leave the ring.
     const std::uint64_t dropped = fs.vehicles_no_speed + fs.vehicles_rejected_short;
-    if (dropped > dropped_seen_)
+    if (dropped == dropped_seen_ + 1)
       log_line("vehicle in the scan plane %.3f-%.3f s discarded: %s", q0_s, q1_s,
                fs.vehicles_rejected_short > short_before ? "shorter than front_end.min_length_m at its speed"
                                                          : "no usable speed");
+    else if (dropped > dropped_seen_)
+      log_line("%llu vehicles discarded (the first in the scan plane %.3f-%.3f s): %llu shorter than "
+               "front_end.min_length_m at their speed, the others without a usable speed",
+               static_cast<unsigned long long>(dropped - dropped_seen_), q0_s, q1_s,
+               static_cast<unsigned long long>(fs.vehicles_rejected_short - short_before));
     for (; dropped_seen_ < dropped; ++dropped_seen_) {
       if (ring_n_ > 0) {
         ring_head_ = (ring_head_ + 1) % kRing;
