@@ -2,9 +2,10 @@
 # The project's test command (README quick start; .ci/run calls it).
 #   1. tools/setup.sh        install what a fresh Debian 12 machine lacks
 #   2. tools/check_core.sh   the portable core has no OS/device/PCL headers and never throws
-#   3. host preset           Debug + ASan + UBSan: unit, integration and pty tests
+#   3. host preset           Debug + ASan + UBSan: unit, integration and pty tests (all but the
+#                            label 'heavy': simulated camera sessions, 3 min under ASan)
 #   4. host-release preset   Release build of everything (tools, benchmarks built, not run); runs
-#                            the tests that need PCL (labels parity, pcl): the others ran in 3
+#                            the tests that need PCL (labels parity, pcl) and the heavy ones
 #   5. aarch64 preset        cross build; portable tests under qemu-aarch64
 #   6. fuzz preset           libFuzzer targets, each run for a bounded time (AVC_FUZZ_SECONDS)
 # Each step prints its duration; the script stops at the first failure and ends with one
@@ -48,12 +49,12 @@ step "core portability"; timed tools/check_core.sh
 step "host (Debug, ASan+UBSan)"
 timed cmake --preset host >/dev/null
 timed cmake --build --preset host -j"$JOBS"
-timed run_ctest host
+timed run_ctest host -LE heavy
 
 step "host-release (tools, PCL parity, benchmarks)"
 timed cmake --preset host-release >/dev/null
 timed cmake --build --preset host-release -j"$JOBS"
-timed run_ctest host-release -L 'parity|pcl'
+timed run_ctest host-release -L 'parity|pcl|heavy'
 
 step "aarch64 (cross, tests under qemu)"
 timed cmake --preset aarch64 >/dev/null

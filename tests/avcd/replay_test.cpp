@@ -9,6 +9,7 @@
 #include <optional>
 #include <set>
 
+#include "avc/rec/formats.hpp"
 #include "config.hpp"
 #include "runtime.hpp"
 #include "support/alloc_counter.hpp"
@@ -219,6 +220,73 @@ TEST(AvcdReplay, InProcessCameraPathSpeedsAndAllocationsPerFrame) {
               "the estimator; docs/avcd.md)\n",
               events.size(), from_camera, res.counters.frames, res.allocs_camera, res.frames_measured,
               static_cast<double>(res.allocs_camera) / static_cast<double>(res.frames_measured));
+}
+
+// The camera lost in the middle of a session (the frame file cut inside a record, as a camera
+// unplugged mid-frame): the replay goes on, the vehicles before the cut get the camera's speed,
+// the ones after it the last good camera estimate (speed_source "last-good"), and every vehicle
+// still gets its event.
+TEST(AvcdReplay, InProcessCameraLostMidSessionFallsBackToTheLastGoodSpeed) {
+  const Fixture& f = fixture();
+  ASSERT_TRUE(f.error.empty()) << f.error;
+  const fs::path s3 = f.dir / "s3f";
+  const int rc = run({kBin + "/avc-sim", "session", "--vehicles", "3", "--out", s3.string(), "--no-pedestrians",
+                      "--seed", "12", "--lead-in-s", "2", "--min-speed-kmh", "20", "--quiet"},
+                     f.dir / "sim3.err");
+  ASSERT_EQ(rc, 0) << read_file(f.dir / "sim3.err");
+  const json truth = json::parse(read_file(s3 / "truth.json"));
+  const auto& vs = truth["vehicles"];
+  ASSERT_EQ(vs.size(), 3u);
+  // Cut the frames halfway between the first vehicle's exit (+ the camera's clear view) and the
+  // second one's entry.
+  const double t_exit0 = vs[0]["t_exit_s"].get<double>(), t_enter1 = vs[1]["t_enter_s"].get<double>();
+  ASSERT_GT(t_enter1 - t_exit0, 3.0) << "seed 12: the first two vehicles need a gap for the cut";
+  const double t_cut = 0.5 * (t_exit0 + 2.5 + t_enter1);
+  const fs::path frames = s3 / "frames.avcf";
+  const auto total = static_cast<std::uintmax_t>(fs::file_size(frames));
+  const std::uintmax_t record = avc::rec::kFrameRecordHeaderBytes + 640u * 320u;
+  const auto n_frames = static_cast<std::uintmax_t>(truth["session"]["frames"].get<double>());
+  ASSERT_GT(n_frames, 0u);
+  const std::uintmax_t header = total - n_frames * record;
+  ASSERT_EQ(header, avc::rec::kFileHeaderBytes) << "frames.avcf: 640 x 320 GRAY8 records expected";
+  const auto keep = static_cast<std::uintmax_t>(t_cut / 0.04);  // 25 fps from t = 0
+  ASSERT_LT(keep, n_frames);
+  fs::resize_file(frames, header + keep * record + record / 2);  // inside a record
+
+  avcd::AvcdConfig cfg;
+  cfg.model.path = f.model.string();
+  cfg.events.path = (f.dir / "camera_lost.jsonl").string();
+  cfg.events.echo_stdout = false;
+  cfg.status.interval_s = 0;
+  avcd::RunMode mode;
+  mode.replay = true;
+  mode.session_dir = s3.string();
+  mode.speed = "camera";
+  mode.print_summary = false;
+  avcd::RunResult res;
+  ASSERT_EQ(avcd::run_pipeline(cfg, mode, nullptr, &res), 0) << res.error;
+  const auto events = parse_events(read_file(cfg.events.path));
+  ASSERT_EQ(events.size(), 3u) << "every vehicle gets its event, camera or not";
+  for (const auto& e : events) {
+    const json* t = match_truth(truth, e);
+    ASSERT_NE(t, nullptr);
+    const bool before_cut = (*t)["t_exit_s"].get<double>() + 2.0 < t_cut;
+    std::printf("vehicle at %.2f s (%s the cut at %.2f s): speed %.3f m/s from %s\n", e["t_start_s"].get<double>(),
+                before_cut ? "before" : "after", t_cut, e["speed_mps"].get<double>(),
+                e["speed_source"].get<std::string>().c_str());
+    if (before_cut) {
+      EXPECT_EQ(e["speed_source"], "camera");
+    } else {
+      EXPECT_EQ(e["speed_source"], "last-good") << "the camera is gone: the last good camera estimate";
+      // the last good estimate is the first vehicle's camera track (its whole-track mean, where
+      // the event had the mean over its pass window)
+      EXPECT_NEAR(e["speed_mps"].get<double>(), events[0]["speed_mps"].get<double>(),
+                  0.1 * events[0]["speed_mps"].get<double>());
+      EXPECT_EQ(e["speed_mps"], events.back()["speed_mps"]) << "one last good estimate for both";
+    }
+  }
+  EXPECT_GE(res.counters.speed_fallbacks, 2u);
+  fs::remove_all(s3);
 }
 
 /// Each strobe's rising edge with the class code on the code lines at that moment.

@@ -24,7 +24,7 @@ if(TARGET avc::vision AND NOT CMAKE_CROSSCOMPILING AND AVC_BUILD_TOOLS)
   # Simulated sessions from avc-sim (same build): speed error, the seed's finding.
   find_package(nlohmann_json 3 REQUIRED)
   avc_add_test(vision_sim_test SOURCES camera/sim_session_test.cpp
-    DEPS avc::vision avc::hal_camera nlohmann_json::nlohmann_json LABELS camera host sim TIMEOUT 900)
+    DEPS avc::vision avc::hal_camera nlohmann_json::nlohmann_json LABELS camera host sim heavy TIMEOUT 900)
   # GCC 12's -Wrestrict false positive on std::string concatenation at -O3 (GCC bug 105329).
   if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
     target_compile_options(vision_sim_test PRIVATE -Wno-restrict)

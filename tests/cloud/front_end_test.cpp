@@ -237,6 +237,45 @@ TEST(Geometry, OtherMountPosesMeasureTheSame) {
   }
 }
 
+TEST(Measurements, AWideObjectTooShortAtItsSpeedIsRespeededNotDropped) {
+  // A car and a pedestrian, both given a speed ~30x too low (a camera track stuck at ~0): the
+  // car would be 0.15 m long, shorter than min_length_m, but it is 1.8 m wide, so its speed is
+  // wrong, not the object: it is registered again at fallback_speed_mps and delivered. The
+  // pedestrian (0.5 m wide) is still rejected.
+  test::SceneConfig sc;
+  sc.seed = 5;
+  test::SyntheticScene scene(sc);
+  scene.objects.push_back({test::car_vehicle(4.5, 1.8, 1.45, 1.8), test::motion(2.0, 5.0, 0.0)});
+  scene.objects.push_back({test::pedestrian(2.5), test::motion(6.0, 1.3, 0.0)});
+  const test::ScanStream st = test::make_stream(scene, kPhase, kPeriod, scans_until(9.0));
+  FrontEndConfig cfg;
+  cfg.registration.fallback_speed_mps = 5.0f;
+  ConstantSpeedSource wrong(0.15f, speed::SpeedSourceKind::Camera);
+  for (float min_width : {1.2f, 0.f}) {  // 0: the rule off, both dropped
+    cfg.measure.respeed_min_width_m = min_width;
+    VehicleFrontEnd fe(cfg);
+    Vehicle v(cfg.capacity);
+    std::vector<Vehicle> out;
+    for (std::size_t k = 0; k < st.scans.size(); ++k) {
+      ASSERT_EQ(fe.push_scan(st.scans[k], st.t_ns[k]), Status::Ok);
+      while (fe.pop_vehicle(wrong, &v) == Status::Ok) {
+        EXPECT_EQ(v.speed_kind, speed::SpeedSourceKind::Configured);
+        EXPECT_TRUE(v.diagnostics.speed_fallback);
+        EXPECT_NEAR(v.measurements.length_m, 4.5f, 0.3f) << "registered at the fallback (here the true) speed";
+        EXPECT_NEAR(v.measurements.width_m, 1.8f, 0.2f);
+      }
+    }
+    if (min_width > 0.f) {
+      EXPECT_EQ(fe.stats().vehicles_out, 1u) << "the car";
+      EXPECT_EQ(fe.stats().vehicles_respeeded, 1u);
+      EXPECT_EQ(fe.stats().vehicles_rejected_short, 1u) << "the pedestrian";
+    } else {
+      EXPECT_EQ(fe.stats().vehicles_out, 0u);
+      EXPECT_EQ(fe.stats().vehicles_rejected_short, 2u);
+    }
+  }
+}
+
 TEST(Memory, NoHeapAllocationAfterWarmUp) {
   // A whole synthetic session: cars, a van, a tailgating pair, a pedestrian, noise and dropouts.
   test::SceneConfig sc;

@@ -65,6 +65,49 @@ TEST_F(DriverVsEmulator, DisconnectThenReconnects) {
   ASSERT_EQ(drv.stop(), Status::Ok) << drv.last_error();
 }
 
+TEST_F(DriverVsEmulator, UnpluggedPortBacksOffDoublingUpToTheCapThenResets) {
+  // The adapter gone for 2.5 s: every reopen fails, and the pause before the next attempt
+  // doubles from backoff_initial_ms up to backoff_max_ms (the driver's log says each one);
+  // once streaming again, the backoff starts from the initial value.
+  start_emulator({});
+  auto port = avc::hal::make_termios_port(link_);
+  Lms200DriverConfig cfg;
+  cfg.target_baud = 500000;
+  cfg.backoff_initial_ms = 50;
+  cfg.backoff_max_ms = 400;
+  cfg.stable_after_ms = 500;
+  std::vector<int> pauses;
+  cfg.log_ctx = &pauses;
+  cfg.log_fn = [](void* ctx, const char* line) {
+    int ms = 0;
+    if (std::sscanf(line, "backoff %d ms", &ms) == 1) static_cast<std::vector<int>*>(ctx)->push_back(ms);
+  };
+  Collector sink;
+  Lms200Driver drv(*port, cfg, &sink);
+  ASSERT_EQ(drv.start(), Status::Ok) << drv.last_error();
+  run_for(drv, 300);
+  pauses.clear();
+  emu_->inject_disconnect(2500);
+  ASSERT_TRUE(run_until(drv, 8000, [&] {
+    return drv.state() == Lms200Driver::State::Streaming && drv.stats().inits >= 2;
+  })) << "state " << Lms200Driver::state_name(drv.state()) << ", " << drv.last_error();
+  std::string seq;
+  for (int p : pauses) seq += std::to_string(p) + " ";
+  std::printf("backoff pauses while unplugged: %s(ms)\n", seq.c_str());
+  ASSERT_GE(pauses.size(), 5u) << seq;  // 50 100 200 400 400 ... over 2.5 s
+  EXPECT_EQ(pauses[0], 50) << seq;
+  for (std::size_t i = 1; i < pauses.size(); ++i) EXPECT_EQ(pauses[i], std::min(2 * pauses[i - 1], 400)) << seq;
+  EXPECT_EQ(pauses.back(), 400) << "capped";
+  // streaming again for stable_after_ms: the next failure starts from the initial pause
+  run_for(drv, 800);
+  pauses.clear();
+  emu_->inject_disconnect(100);
+  ASSERT_TRUE(run_until(drv, 5000, [&] { return !pauses.empty(); }));
+  EXPECT_EQ(pauses[0], 50);
+  ASSERT_TRUE(run_until(drv, 5000, [&] { return drv.state() == Lms200Driver::State::Streaming; }));
+  ASSERT_EQ(drv.stop(), Status::Ok) << drv.last_error();
+}
+
 TEST_F(DriverVsEmulator, NakIsResentAfterAtLeast30ms) {
   start_emulator({});
   emu_->inject_naks(2);

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <vector>
 
@@ -230,6 +231,45 @@ TEST(Session, TruthTimesAgreeWithScans) {
     EXPECT_NEAR(last, o.t_exit, tol_out) << "vehicle " << vi << " " << plan.vehicles[vi]->vehicle.subtype;
     EXPECT_GT(res.scans_in_plane[vi], 0u);
   }
+}
+
+TEST(Session, PedestriansAreInThePlanAndInTheScans) {
+  // A high pedestrian rate: the plan has pedestrians at their places (in the lane, on the near
+  // sidewalk, on the island), and the scans see something at each one's lane y while it crosses
+  // the scan plane (a person is 0.3-0.7 m thick: a few scans at walking speed).
+  SessionConfig cfg = small_config(9, 3);
+  cfg.pedestrians = true;
+  cfg.pedestrian_rate_per_min = 20.0;
+  SessionPlan plan = plan_session(cfg);
+  ASSERT_GE(plan.pedestrians.size(), 2u) << "20 per minute over the session";
+  SessionResult res;
+  const auto dec = decode(test::run_to_memory(cfg, plan, &res));
+  const Lms200Model model(cfg.scanner, cfg.lane);
+  std::size_t seen = 0, in_stream = 0;
+  for (const auto& p : plan.pedestrians) {
+    const SimObject& o = p->object;
+    EXPECT_TRUE(p->where == "lane" || p->where == "near_sidewalk" || p->where == "island") << p->where;
+    EXPECT_GT(o.t_exit, o.t_enter);
+    if (o.t_enter < plan.t_stream_s + 0.5 || o.t_exit > plan.duration_s - 0.2) continue;
+    bool occluded = false;  // a vehicle in the plane at the same time may hide a far-side walker
+    for (const auto& v : plan.vehicles)
+      occluded |= v->object.t_enter < o.t_exit + 0.1 && v->object.t_exit > o.t_enter - 0.1;
+    if (occluded) continue;
+    ++in_stream;
+    bool hit = false;
+    for (const auto& sc : dec.scans) {
+      const double t0 = (static_cast<double>(sc.t_last_ns) - test::wire_ns(sc.bytes, cfg.scanner.baud)) * 1e-9 -
+                        model.ready_offset_s();
+      if (t0 < o.t_enter || t0 > o.t_exit) continue;
+      for (const auto& q : test::scan_points(sc.scan, cfg.scanner))
+        if (q.z > 0.5 && std::fabs(q.y - o.y_enter) < 0.6) hit = true;
+    }
+    seen += hit ? 1 : 0;
+    EXPECT_TRUE(hit) << p->where << " pedestrian at y " << o.y_enter << ", " << o.t_enter << ".." << o.t_exit << " s";
+  }
+  EXPECT_GT(in_stream, 0u);
+  std::printf("pedestrians: %zu planned, %zu while streaming and not behind a vehicle, %zu seen in the scans\n", plan.pedestrians.size(),
+              in_stream, seen);
 }
 
 TEST(Session, FramesAt25FpsOnTheRecordingClock) {

@@ -91,6 +91,12 @@ struct MeasureConfig {
   bool length_end_correction = true;  ///< add the mean travel between an end and its nearest
                                       ///< sample, at each end (measurements.hpp)
   float min_length_m = 1.2f;          ///< shorter objects are rejected (pedestrians) (m); 0 = off
+  /// An object shorter than min_length_m at its speed but at least this wide (wider than a
+  /// pedestrian or a bike: the width does not depend on the speed) is a vehicle whose speed was
+  /// wrong (a camera track that measured ~0): it is registered again with
+  /// registration.fallback_speed_mps instead of being dropped (counted: vehicles_respeeded,
+  /// speed_fallbacks) (m); 0 = off.
+  float respeed_min_width_m = 1.2f;
 };
 
 /// Start-up sizes. Exceeding any is counted and flagged, never written past.

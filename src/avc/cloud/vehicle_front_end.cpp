@@ -373,7 +373,20 @@ Status VehicleFrontEnd::pop_vehicle(speed::SpeedSource& source, Vehicle* out) {
         continue;
       }
     }
-    const Status bs = build(slot, pass_, mean, fallback, out);
+    Status bs = build(slot, pass_, mean, fallback, out);
+    if (bs == Status::Mismatch && !fallback && cfg_.measure.respeed_min_width_m > 0.f &&
+        cfg_.registration.fallback_speed_mps > 0.f &&
+        out->measurements.width_m >= cfg_.measure.respeed_min_width_m) {
+      // Too short for its width: the speed was wrong, not the object (see respeed_min_width_m).
+      --stats_.vehicles_rejected_short;
+      ++stats_.vehicles_respeeded;
+      ++stats_.speed_fallbacks;
+      pass_.clear();
+      pass_.kind = speed::SpeedSourceKind::Configured;
+      pass_.mean_speed_mps = cfg_.registration.fallback_speed_mps;
+      mean = cfg_.registration.fallback_speed_mps;
+      bs = build(slot, pass_, mean, true, out);
+    }
     release_front();
     if (bs == Status::Ok) return Status::Ok;
   }

@@ -55,6 +55,7 @@ struct FrontEndStats {
   std::uint64_t speed_fallbacks = 0;        ///< fallback_speed_mps used
   std::uint64_t registration_fallbacks = 0; ///< IntegrateSamples without samples: mean used
   std::uint64_t vehicles_rejected_short = 0;  ///< shorter than min_length_m
+  std::uint64_t vehicles_respeeded = 0;       ///< too short but wide: registered again at fallback_speed_mps
   std::uint64_t vehicles_out = 0;           ///< vehicles delivered by pop_vehicle
   std::uint64_t points_dropped = 0;         ///< beyond max_points_per_vehicle
   std::uint64_t road_fallbacks = 0;         ///< no RANSAC plane: z = 0 used

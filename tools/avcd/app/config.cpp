@@ -499,6 +499,7 @@ std::vector<ConfigKey> config_keys(AvcdConfig& c) {
   k.push_back(key_int("front_end", "min_points", "points", "vehicles with fewer foreground points are rejected", fe.segmenter.min_points, 0, 10000000));
   k.push_back(key_real("front_end", "min_height_m", "m", "vehicles lower than this are rejected", fe.segmenter.min_height_m, 0.0, 10.0));
   k.push_back(key_real("front_end", "min_length_m", "m", "shorter objects are rejected (pedestrians); 0 off", fe.measure.min_length_m, 0.0, 30.0));
+  k.push_back(key_real("front_end", "respeed_min_width_m", "m", "an object shorter than min_length_m but at least this wide had a wrong speed: registered again at speed.fallback_mps instead of dropped; 0 off", fe.measure.respeed_min_width_m, 0.0, 10.0));
   k.push_back(key_named("front_end", "registration", "accumulated-mean (x = -v_mean*t, Gomez et al. 2015 sec. 2.1) or integrate-samples", fe.registration.mode, {{"accumulated-mean", RegistrationMode::AccumulatedMean}, {"integrate-samples", RegistrationMode::IntegrateSamples}}));
   k.push_back(key_real("front_end", "max_speed_mps", "m/s", "faster mean speeds are unusable (the vehicle is dropped, counted)", fe.registration.max_speed_mps, 1.0, 200.0));
   k.push_back(key_int("front_end", "ransac_iterations", "", "RANSAC road-plane hypotheses", fe.road.max_iterations, 1, 10000));
