@@ -358,15 +358,18 @@ Status VehicleFrontEnd::pop_vehicle(speed::SpeedSource& source, Vehicle* out) {
     const speed::PassQuery* q = peek_pending();
     double mean = 0.0;
     bool fallback = false;
+    const auto use_fallback_speed = [&] {
+      pass_.clear();
+      pass_.kind = speed::SpeedSourceKind::Configured;
+      pass_.mean_speed_mps = cfg_.registration.fallback_speed_mps;
+      mean = cfg_.registration.fallback_speed_mps;
+      fallback = true;
+      ++stats_.speed_fallbacks;
+    };
     const Status st = source.pass_speed(*q, &pass_);
     if (st != Status::Ok || !usable_speed(pass_, slot, &mean)) {
       if (cfg_.registration.fallback_speed_mps > 0.f) {
-        pass_.clear();
-        pass_.kind = speed::SpeedSourceKind::Configured;
-        pass_.mean_speed_mps = cfg_.registration.fallback_speed_mps;
-        mean = cfg_.registration.fallback_speed_mps;
-        fallback = true;
-        ++stats_.speed_fallbacks;
+        use_fallback_speed();
       } else {
         ++stats_.vehicles_no_speed;
         release_front();
@@ -380,12 +383,8 @@ Status VehicleFrontEnd::pop_vehicle(speed::SpeedSource& source, Vehicle* out) {
       // Too short for its width: the speed was wrong, not the object (see respeed_min_width_m).
       --stats_.vehicles_rejected_short;
       ++stats_.vehicles_respeeded;
-      ++stats_.speed_fallbacks;
-      pass_.clear();
-      pass_.kind = speed::SpeedSourceKind::Configured;
-      pass_.mean_speed_mps = cfg_.registration.fallback_speed_mps;
-      mean = cfg_.registration.fallback_speed_mps;
-      bs = build(slot, pass_, mean, true, out);
+      use_fallback_speed();
+      bs = build(slot, pass_, mean, fallback, out);
     }
     release_front();
     if (bs == Status::Ok) return Status::Ok;
