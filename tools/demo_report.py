@@ -65,7 +65,7 @@ def main(argv):
     truth, events = load(argv[1], argv[2])
     t_of, e_used = match(truth, events)
     conf = [[0] * len(CLASSES) for _ in CLASSES]
-    speed_err, length_err, sources = [], [], {}
+    speed_err, length_err, sources, unknown = [], [], {}, 0
     print(f"{'veh':>4} {'true':>9} {'predicted':>10} {'conf':>5}  {'true km/h':>9} {'avcd km/h':>9} {'source':>9}"
           f"  {'true len':>8} {'avcd len':>8}")
     for ti, t in enumerate(truth):
@@ -76,7 +76,10 @@ def main(argv):
             continue
         e = events[ei]
         ok = e["class"] == t["class"]
-        conf[CLASSES.index(t["class"])][CLASSES.index(e["class"])] += 1
+        if e["class"] in CLASSES:
+            conf[CLASSES.index(t["class"])][CLASSES.index(e["class"])] += 1
+        else:  # "unknown": no decision, or rejected below the reject threshold (counted wrong)
+            unknown += 1
         speed_err.append(abs(e["speed_mps"] - t["mean_speed_mps"]) / t["mean_speed_mps"])
         length_err.append(abs(e["length_m"] - t["length_m"]) / t["length_m"])
         sources[e["speed_source"]] = sources.get(e["speed_source"], 0) + 1
@@ -89,13 +92,13 @@ def main(argv):
               f" {e['speed_source']:>9}  {'':>8} {e['length_m']:8.2f}   <- no vehicle in the truth"
               f" (t {e['t_start_s']:.2f}-{e['t_end_s']:.2f} s)")
 
-    detected = sum(sum(r) for r in conf)
+    detected = sum(sum(r) for r in conf) + unknown
     correct = sum(conf[i][i] for i in range(len(CLASSES)))
     present = [i for i in range(len(CLASSES)) if sum(conf[i]) > 0]
     recalls = {CLASSES[i]: conf[i][i] / sum(conf[i]) for i in present}
     print()
     print(f"vehicles {len(truth)}, events {len(events)}, detected {detected}, missed {len(truth) - detected},"
-          f" events without a vehicle {len(extra)}")
+          f" events without a vehicle {len(extra)}, class unknown {unknown}")
     if detected:
         print(f"accuracy {correct}/{detected} = {100.0 * correct / detected:.1f} % of the detected vehicles"
               f" ({correct}/{len(truth)} = {100.0 * correct / len(truth):.1f} % of all vehicles, a missed one counted wrong);"

@@ -123,6 +123,7 @@ TEST(StatusLine, EveryCounterAppearsAndLongLinesAreCut) {
   c.events = 7;
   c.vehicles_discarded = 12;
   c.truncated = 13;
+  c.rejected = 14;
   c.scan_drops = 8;
   c.frame_drops = 9;
   c.speed_fallbacks = 10;
@@ -133,7 +134,7 @@ TEST(StatusLine, EveryCounterAppearsAndLongLinesAreCut) {
   const std::size_t n = avcd::format_status_line(avcd::snapshot(c), 10.04, line, sizeof line);
   EXPECT_EQ(std::string(line),
             "avcd status t=10.0s serial=up scans=750 telegrams=751 crc_errors=2 resyncs=3 reconnects=4 "
-            "camera=down frames=250 camera_faults=5 vehicles=6 events=7 discarded=12 truncated=13 drops=8/9 speed_fallbacks=10 "
+            "camera=down frames=250 camera_faults=5 vehicles=6 events=7 discarded=12 truncated=13 rejected=14 drops=8/9 speed_fallbacks=10 "
             "log_errors=11 latency_ms=4.2/9.8");
   EXPECT_EQ(n, std::strlen(line));
   char small[20];

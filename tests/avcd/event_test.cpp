@@ -28,6 +28,8 @@ Event sample_event(std::mt19937& rng) {
   for (auto& s : e.scores) sum += (s = u(rng));
   for (auto& s : e.scores) s /= sum;
   e.confidence = e.scores[static_cast<std::size_t>(e.class_id)];
+  e.best_guess_id = e.class_id;
+  if (rng() % 4 == 0) e.class_id = avc::pipeline::kUnknownClass;  // rejected: below the threshold
   e.head = "svm";
   e.model_id = "0123456789abcdef";
   e.speed_mps = 30.f * u(rng);
@@ -57,7 +59,8 @@ TEST(EventJson, RoundTripThroughAnIndependentParser) {
     const auto j = nlohmann::json::parse(std::string(buf, n - 1));
     ASSERT_TRUE(j.is_object());
     EXPECT_EQ(j.at("id").get<std::uint64_t>(), e.id);
-    EXPECT_EQ(j.at("class").get<std::string>(), avc::kClassNames[e.class_id]);
+    EXPECT_EQ(j.at("class").get<std::string>(), avc::pipeline::event_class_name(e.class_id));
+    EXPECT_EQ(j.at("best_guess").get<std::string>(), avc::kClassNames[e.best_guess_id]);
     EXPECT_NEAR(j.at("confidence").get<double>(), e.confidence, 5e-5);
     const auto& scores = j.at("scores");
     ASSERT_EQ(scores.size(), static_cast<std::size_t>(avc::kNumClasses));
@@ -87,7 +90,7 @@ TEST(EventJson, KeysInDocumentedOrder) {
   const std::size_t n = format_event_json(e, buf);
   ASSERT_GT(n, 0u);
   const std::string s(buf, n);
-  const char* keys[] = {"\"id\"", "\"class\"", "\"confidence\"", "\"scores\"", "\"head\"",
+  const char* keys[] = {"\"id\"", "\"class\"", "\"best_guess\"", "\"confidence\"", "\"scores\"", "\"head\"",
                         "\"model_id\"", "\"speed_mps\"", "\"speed_source\"", "\"length_m\"",
                         "\"width_m\"", "\"height_m\"", "\"t_start_s\"", "\"t_end_s\"",
                         "\"latency_ms\"", "\"compute_ms\"", "\"scans\"", "\"points\"", "\"truncated\""};
@@ -98,6 +101,21 @@ TEST(EventJson, KeysInDocumentedOrder) {
     at = p;
   }
   EXPECT_NE(s.find("\"class\":\"sedan\""), std::string::npos);
+}
+
+TEST(EventJson, RejectedVehicleKeepsItsBestGuess) {
+  Event e;
+  e.class_id = avc::pipeline::kUnknownClass;  // below the reject threshold
+  e.best_guess_id = 4;
+  e.confidence = 0.41f;
+  char buf[kMaxEventJsonBytes];
+  const std::size_t n = format_event_json(e, buf);
+  ASSERT_GT(n, 0u);
+  const std::string s(buf, n);
+  EXPECT_NE(s.find("\"class\":\"unknown\",\"best_guess\":\"van\",\"confidence\":0.4100"), std::string::npos) << s;
+  e.best_guess_id = avc::pipeline::kUnknownClass;  // no decision at all
+  const auto j = nlohmann::json::parse(std::string(buf, format_event_json(e, buf)));
+  EXPECT_EQ(j.at("best_guess").get<std::string>(), "unknown");
 }
 
 TEST(EventJson, EscapesNonFiniteAndUnknownClass) {

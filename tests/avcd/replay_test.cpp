@@ -54,10 +54,7 @@ Fixture& fixture_storage() {
     fs::remove_all(x.dir);
     fs::create_directories(x.dir);
     x.session = x.dir / "s6";
-    const int rc = run({kBin + "/avc-sim", "session", "--vehicles", "6", "--out", x.session.string(), "--no-frames",
-                        "--no-pedestrians", "--seed", "11", "--quiet"},
-                       x.dir / "sim.err");
-    if (rc != 0) x.error = "avc-sim session failed (" + std::to_string(rc) + "): " + read_file(x.dir / "sim.err");
+    x.error = make_six_vehicle_session(kBin, x.session, x.dir / "sim.err");
     x.truth = json::parse(read_file(x.session / "truth.json"), nullptr, false);
     x.model = x.dir / "model.avcm";
     auto blob = synthetic_model_blob(7, [](avc::model::ModelData&) {});

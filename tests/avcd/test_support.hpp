@@ -134,6 +134,15 @@ inline int run(const std::vector<std::string>& argv, const fs::path& stderr_file
   return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
 }
 
+/// The laser-only session of six vehicles (no pedestrians, seed 11) the replay tests run on,
+/// made by avc-sim in `out` (its stderr in `err`). @return "" or why avc-sim failed.
+inline std::string make_six_vehicle_session(const std::string& bin_dir, const fs::path& out, const fs::path& err) {
+  const int rc = run({bin_dir + "/avc-sim", "session", "--vehicles", "6", "--out", out.string(), "--no-frames",
+                      "--no-pedestrians", "--seed", "11", "--quiet"},
+                     err);
+  return rc == 0 ? "" : "avc-sim session failed (" + std::to_string(rc) + "): " + read_file(err);
+}
+
 /// A model the running (default) front end accepts: its parameter record is this build's own
 /// (bow::describe_front_end of the defaults), the rest is random (fixed seed). It classifies
 /// arbitrarily but exercises every stage. `tweak` edits the data before the blob is built.

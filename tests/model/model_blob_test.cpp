@@ -4,6 +4,7 @@
 
 #include <bit>
 #include <cstring>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -76,6 +77,7 @@ std::uint32_t section_offset(const std::vector<std::uint8_t>& b, SectionId id) {
 
 TEST(ModelBlob, RoundTripKeepsEveryField) {
   SyntheticSpec spec;
+  spec.min_confidence = 0.625f;
   const ModelData m = make_synthetic_model(spec);
   std::vector<std::uint8_t> bytes;
   char msg[256];
@@ -94,6 +96,8 @@ TEST(ModelBlob, RoundTripKeepsEveryField) {
   EXPECT_EQ(i.vfh_db_count, spec.vfh_db);
   EXPECT_EQ(i.vfh_knn, spec.vfh_knn);
   EXPECT_EQ(i.softmax_temperature, 0.5f);
+  EXPECT_EQ(i.version, kFormatVersion);
+  EXPECT_EQ(i.min_confidence, 0.625f);
   EXPECT_EQ(i.geom_layout, GeomLayout::LwhProfile);
   EXPECT_EQ(i.postings_count, m.postings.size());
   for (std::size_t c = 0; c < 3; ++c) EXPECT_EQ(v.class_id(c), m.class_ids[c]);
@@ -210,8 +214,13 @@ TEST(ModelBlob, WrongMagicVersionHeaderSizeByteOrder) {
   }
   {
     auto b = bytes;
-    store_u16le(&b[hdr::kVersion], 2);
-    EXPECT_TRUE(rejected(b, Status::Unsupported, "unknown format version 2 (this build reads version 1)"));
+    store_u16le(&b[hdr::kVersion], 3);
+    EXPECT_TRUE(rejected(b, Status::Unsupported, "unknown format version 3 (this build reads versions 1 to 2)"));
+  }
+  {
+    auto b = bytes;
+    store_u16le(&b[hdr::kVersion], 0);
+    EXPECT_TRUE(rejected(b, Status::Unsupported, "unknown format version 0"));
   }
   {
     auto b = bytes;
@@ -238,6 +247,18 @@ const Edit kEdits[] = {
     {"total beyond file", [](auto& b) { store_u64le(&b[hdr::kTotalBytes], b.size() + 16); }, Status::Corrupt,
      "truncated: header says"},
     {"reserved byte", [](auto& b) { b[hdr::kReserved + 3] = 1; }, Status::Corrupt, "reserved header byte"},
+    {"min confidence above 1", [](auto& b) { store_f32le(&b[hdr::kMinConfidence], 1.5f); }, Status::Corrupt,
+     "minimum confidence 1.5 outside [0, 1]"},
+    {"min confidence negative", [](auto& b) { store_f32le(&b[hdr::kMinConfidence], -0.25f); }, Status::Corrupt,
+     "minimum confidence -0.25 outside [0, 1]"},
+    {"min confidence NaN", [](auto& b) { store_u32le(&b[hdr::kMinConfidence], 0x7FC00000u); }, Status::Corrupt,
+     "minimum confidence nan outside [0, 1]"},
+    {"min confidence infinite", [](auto& b) { store_u32le(&b[hdr::kMinConfidence], 0x7F800000u); }, Status::Corrupt,
+     "minimum confidence inf outside [0, 1]"},
+    {"version 1 with a threshold", [](auto& b) {
+       store_u16le(&b[hdr::kVersion], 1);
+       store_f32le(&b[hdr::kMinConfidence], 0.5f);
+     }, Status::Corrupt, "reserved header byte 147 is not zero"},
     {"model id unterminated", [](auto& b) { std::memset(&b[hdr::kModelId], 'a', kModelIdBytes); }, Status::Corrupt,
      "model id"},
     {"vocab huge", [](auto& b) { store_u32le(&b[hdr::kVocabSize], 0xFFFFFFFFu); }, Status::Corrupt,
@@ -315,6 +336,37 @@ TEST(ModelBlob, EveryValidationRuleHasItsMessage) {
     e.apply(b);
     reseal(b);
     EXPECT_TRUE(rejected(b, e.want, e.needle)) << e.name;
+  }
+}
+
+// Version 1 (before the reject threshold) had zeros at hdr::kMinConfidence: such a blob still
+// loads, with threshold 0 (never reject), as do the committed tiny.avcm and models/default.avcm.
+TEST(ModelBlob, VersionOneLoadsWithoutRejection) {
+  auto b = make_synthetic_blob({});
+  store_u16le(&b[hdr::kVersion], 1);
+  reseal(b);
+  const Loaded l = load(b);
+  ASSERT_EQ(l.status, Status::Ok) << l.message;
+  EXPECT_EQ(l.view.info().version, 1u);
+  EXPECT_EQ(l.view.info().min_confidence, 0.f);
+}
+
+TEST(ModelBlob, ThresholdBoundsAcceptedAndWriterRefusesOutOfRange) {
+  for (const float t : {0.f, 1.f, 0.5f}) {
+    SyntheticSpec spec;
+    spec.min_confidence = t;
+    const Loaded l = load(make_synthetic_blob(spec));
+    ASSERT_EQ(l.status, Status::Ok) << l.message;
+    EXPECT_EQ(l.view.info().min_confidence, t);
+  }
+  for (const float t : {-0.01f, 1.01f, std::numeric_limits<float>::quiet_NaN()}) {
+    SyntheticSpec spec;
+    model::ModelData m = make_synthetic_model(spec);
+    m.min_confidence = t;
+    std::vector<std::uint8_t> out;
+    char msg[256];
+    EXPECT_EQ(build_blob(m, &out, msg), Status::InvalidArgument) << t;
+    EXPECT_NE(std::string(msg).find("minimum confidence"), std::string::npos) << msg;
   }
 }
 

@@ -19,6 +19,7 @@ struct SyntheticSpec {
   std::uint32_t vfh_knn = 3;
   model::VoteTargetKind vote_kind = model::VoteTargetKind::Class;
   std::uint32_t vehicles = 5;              ///< vote targets when vote_kind == Vehicle
+  float min_confidence = 0.f;              ///< reject threshold in the header (0 = never)
 };
 
 /// Uniform float in [lo, hi) from the raw 32-bit output (portable across standard libraries).
@@ -71,6 +72,7 @@ inline model::ModelData make_synthetic_model(const SyntheticSpec& s) {
   m.vfh_knn = s.vfh_knn;
   m.softmax_temperature = 0.5f;
   m.train_vehicles = s.vehicles;
+  m.min_confidence = s.min_confidence;
   return m;
 }
 

@@ -11,3 +11,9 @@ if(AVC_WITH_PCL AND NOT CMAKE_CROSSCOMPILING AND TARGET avc-model AND TARGET avc
   add_test(NAME model_compiler_test COMMAND ${CMAKE_CURRENT_LIST_DIR}/compiler_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
   set_tests_properties(model_compiler_test PROPERTIES TIMEOUT 900 LABELS "model;host;pcl")
 endif()
+# The compiler's reject-threshold choice against a brute-force oracle (tools/model, no PCL needed
+# by the test itself; the library is built with the host tools).
+if(TARGET avc_model_tools)
+  avc_add_test(model_reject_threshold_test SOURCES model/reject_threshold_test.cpp DEPS avc_model_tools
+               LABELS model TIMEOUT 60)
+endif()

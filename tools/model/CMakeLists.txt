@@ -4,7 +4,7 @@
 # PCL is confined to pcl_features.cpp (it compiles slowly).
 
 # Shared, PCL-free: datasets, the front end on sessions, the core descriptor path, caches.
-add_library(avc_model_tools STATIC dataset.cpp samples.cpp core_path.cpp)
+add_library(avc_model_tools STATIC dataset.cpp samples.cpp core_path.cpp reject_threshold.cpp)
 target_include_directories(avc_model_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(avc_model_tools PUBLIC avc::bow avc::model avc::features avc::pcd avc::cloud avc::lms200 avc::rec)
 avc_set_target_defaults(avc_model_tools)

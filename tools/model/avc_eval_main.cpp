@@ -4,7 +4,8 @@
 // avc::features -> avc::bow::Classifier; no PCL anywhere in this program), per head, and writes
 // REPORT_DIR/report.json: confusion matrix, per-class precision and recall, overall and
 // macro-averaged accuracy (the mean of the per-class recalls, "average per-class accuracy"),
-// and every vehicle's per-class scores; then tools/eval_plots.py draws the confusion matrices and
+// and every vehicle's per-class scores, and the reject option per head (coverage and precision at
+// the model's threshold, and over thresholds); then tools/eval_plots.py draws the confusion matrices and
 // precision-recall curves (PNG) as in seed 000's fig. 3.
 #include <sys/stat.h>
 #include <unistd.h>
@@ -23,6 +24,7 @@
 #include "avc/bow/geometry.hpp"
 #include "compiler.hpp"
 #include "model_file.hpp"
+#include "reject_threshold.hpp"
 
 #ifndef AVC_TOOLS_DIR
 #define AVC_TOOLS_DIR "tools"
@@ -40,7 +42,50 @@ const char* kUsage =
 struct HeadStats {
   model::Head head;
   std::array<std::array<int, kNumClasses + 1>, kNumClasses> confusion{};  ///< [truth][pred], pred 9 = none
+  std::vector<CvDecision> decisions;  ///< every vehicle's confidence and correctness; -1 = no decision
+  std::vector<int> truth;             ///< class id per decision
 };
+
+/// The reject option at threshold t: coverage (share of all vehicles accepted, a vehicle without
+/// a decision never is), precision (= accuracy) and macro-averaged per-class accuracy on the
+/// accepted ones, and the share of all vehicles classified automatically and correctly.
+nlohmann::json reject_summary(const HeadStats& h, float t) {
+  const RejectChoice r = reject_at(h.decisions, t);
+  std::array<int, kNumClasses> hit{}, tot{};
+  std::size_t accepted = 0, correct = 0;
+  for (std::size_t i = 0; i < h.decisions.size(); ++i) {
+    if (h.decisions[i].confidence < t) continue;
+    ++accepted;
+    ++tot[static_cast<std::size_t>(h.truth[i])];
+    if (h.decisions[i].correct) {
+      ++correct;
+      ++hit[static_cast<std::size_t>(h.truth[i])];
+    }
+  }
+  double macro = 0.0;
+  int present = 0;
+  for (int c = 0; c < kNumClasses; ++c) {
+    if (tot[static_cast<std::size_t>(c)] == 0) continue;
+    macro += static_cast<double>(hit[static_cast<std::size_t>(c)]) / tot[static_cast<std::size_t>(c)];
+    ++present;
+  }
+  const double n = static_cast<double>(std::max<std::size_t>(h.decisions.size(), 1));
+  return {{"min_confidence", t}, {"accepted", accepted}, {"coverage", r.coverage}, {"precision", r.precision},
+          {"macro_accuracy_accepted", present ? macro / present : 0.0}, {"correct_of_all", static_cast<double>(correct) / n}};
+}
+
+/// The reject block of a head: at the threshold in force (the model's for its default head, 0
+/// for the others, as avcd with model.min_confidence = model) and a table over thresholds.
+nlohmann::json reject_report(const HeadStats& h, float model_threshold) {
+  nlohmann::json table = nlohmann::json::array();
+  for (int k = 0; k <= 20; ++k) {
+    const nlohmann::json row = reject_summary(h, 0.05f * static_cast<float>(k));
+    table.push_back({{"min_confidence", k / 20.0}, {"coverage", row["coverage"]}, {"precision", row["precision"]}});
+  }
+  nlohmann::json j = reject_summary(h, model_threshold);
+  j["table"] = table;
+  return j;
+}
 
 nlohmann::json summarise(const HeadStats& h) {
   nlohmann::json per_class = nlohmann::json::object();
@@ -113,7 +158,7 @@ int run(int argc, char** argv) {
     bool found = false;
     for (int k = 0; k < model::kNumHeads; ++k) {
       if (h == model::to_string(static_cast<model::Head>(k))) {
-        heads.push_back({static_cast<model::Head>(k), {}});
+        heads.push_back({static_cast<model::Head>(k), {}, {}, {}});
         found = true;
       }
     }
@@ -173,7 +218,11 @@ int run(int argc, char** argv) {
     if (!smp.ok) {
       // A vehicle the device path cannot process counts as "no decision" for every head.
       std::fprintf(stderr, "[%zu/%zu] %s: no decision: %s\n", i + 1, n, e.name.c_str(), smp.error.c_str());
-      for (HeadStats& h : heads) ++h.confusion[static_cast<std::size_t>(e.class_id)][kNumClasses];
+      for (HeadStats& h : heads) {
+        ++h.confusion[static_cast<std::size_t>(e.class_id)][kNumClasses];
+        h.decisions.push_back({-1.f, false});
+        h.truth.push_back(e.class_id);
+      }
       skipped.push_back({{"name", e.name}, {"class", kClassNames[e.class_id]}, {"error", smp.error}});
       continue;
     }
@@ -185,6 +234,8 @@ int run(int argc, char** argv) {
       const Status s = clf.classify({d.fpfh, d.vfh, geometry}, h.head, &r);
       classify_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - c0).count();
       const int pred = s == Status::Ok ? r.class_id : -1;
+      h.decisions.push_back({pred >= 0 ? r.confidence : -1.f, pred == e.class_id});
+      h.truth.push_back(e.class_id);
       ++h.confusion[static_cast<std::size_t>(e.class_id)][pred >= 0 ? static_cast<std::size_t>(pred) : kNumClasses];
       rec[model::to_string(h.head)] = {{"class", pred >= 0 ? kClassNames[pred] : "none"}, {"confidence", r.confidence},
                                        {"scores", r.scores}, {"raw", r.raw}};
@@ -196,13 +247,18 @@ int run(int argc, char** argv) {
   }
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   nlohmann::json heads_json = nlohmann::json::object();
-  for (const HeadStats& h : heads) heads_json[model::to_string(h.head)] = summarise(h);
   const model::ModelInfo& info = file.view().info();
+  const auto threshold_of = [&](model::Head h) { return h == info.default_head ? info.min_confidence : 0.f; };
+  for (const HeadStats& h : heads) {
+    heads_json[model::to_string(h.head)] = summarise(h);
+    heads_json[model::to_string(h.head)]["reject"] = reject_report(h, threshold_of(h.head));
+  }
   char hash[24];
   std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(info.content_hash));
   nlohmann::json report = {
       {"model", {{"path", model_path}, {"id", file.view().model_id()}, {"content_hash", hash}, {"vocab", info.vocab_size},
-                 {"default_head", model::to_string(info.default_head)}, {"bytes", info.total_bytes}}},
+                 {"default_head", model::to_string(info.default_head)}, {"bytes", info.total_bytes},
+                 {"min_confidence", info.min_confidence}}},
       {"data", data},
       {"dataset_seed", ds.seed},
       {"source", source == CloudSource::FrontEnd ? "frontend" : "pcd"},
@@ -224,6 +280,10 @@ int run(int argc, char** argv) {
     std::printf("  %-4s accuracy %.4f  macro-averaged per-class accuracy %.4f  macro precision %.4f\n",
                 model::to_string(h.head), j["accuracy"].get<double>(), j["macro_accuracy"].get<double>(),
                 j["macro_precision"].get<double>());
+    const nlohmann::json& rj = j["reject"];
+    std::printf("       at min_confidence %.4f: coverage %.4f, precision %.4f on the accepted, macro %.4f\n",
+                rj["min_confidence"].get<double>(), rj["coverage"].get<double>(), rj["precision"].get<double>(),
+                rj["macro_accuracy_accepted"].get<double>());
   }
   std::printf("  report: %s/report.json\n", out_dir.c_str());
   if (plots) {

@@ -82,6 +82,10 @@ const char* kBuildUsage =
     "  --default-head H        svm|vote|vfh (default svm)\n"
     "  --geometry G            silhouette|derived|measurements|cloud (default: silhouette for\n"
     "                          front-end clouds, cloud for PCD clouds; docs/model-format.md)\n"
+    "  --target-precision P    reject threshold: the lowest confidence at which the SVM's\n"
+    "                          out-of-fold precision on the accepted training vehicles reaches P\n"
+    "                          (0 < P <= 1, default 0.98; docs/model-format.md)\n"
+    "  --min-confidence X      set the reject threshold by hand instead (0..1; 0 = never reject)\n"
     "  --id ID                 model id (default avc-k<K>-s<S>)\n"
     "  --limit N               first N vehicles only\n"
     "  --features-cache FILE   reuse descriptors computed by an earlier run with the same inputs\n";
@@ -145,6 +149,16 @@ int build(int argc, char** argv) {
       else if (g == "measurements") opt.geom_layout = model::GeomLayout::FrontEndMeasurements;
       else if (g == "cloud") opt.geom_layout = model::GeomLayout::LwhProfile;
       else return std::fprintf(stderr, "avc-model: --geometry silhouette|derived|measurements|cloud\n"), 2;
+    } else if (flag == "--target-precision") {
+      opt.target_precision = std::stod(a.value(flag));
+      if (!(opt.target_precision > 0.0 && opt.target_precision <= 1.0)) {
+        return std::fprintf(stderr, "avc-model: --target-precision P needs 0 < P <= 1\n"), 2;
+      }
+    } else if (flag == "--min-confidence") {
+      opt.min_confidence = std::stof(a.value(flag));
+      if (!(opt.min_confidence >= 0.f && opt.min_confidence <= 1.f)) {
+        return std::fprintf(stderr, "avc-model: --min-confidence X needs 0 <= X <= 1\n"), 2;
+      }
     } else if (flag == "--id") opt.model_id = a.value(flag);
     else if (flag == "--limit") limit = std::stoull(a.value(flag));
     else if (flag == "--features-cache") cache = a.value(flag);

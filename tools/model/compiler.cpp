@@ -12,6 +12,7 @@
 #include "avc/bow/vocabulary.hpp"
 #include "avc/cloud/vehicle.hpp"
 #include "kmeans.hpp"
+#include "reject_threshold.hpp"
 #include "svm_train.hpp"
 
 namespace avc::tools {
@@ -31,6 +32,27 @@ void standard_scaling(const std::vector<std::vector<float>>& rows, std::size_t f
     pairs->push_back(static_cast<float>(mean));
     pairs->push_back(enabled && sd > 1e-9 ? static_cast<float>(1.0 / sd) : 0.f);
   }
+}
+
+/// The default head's reject threshold: by hand, or from the chosen SVM's out-of-fold decisions.
+/// The CV decisions are the SVM's, so another default head gets 0 unless set by hand.
+RejectChoice choose_reject_threshold(const SvmResult& svm, const BuildOptions& opt) {
+  RejectChoice r;
+  if (opt.min_confidence >= 0.f) {
+    r = reject_at(svm.cv_decisions, opt.min_confidence);
+    std::fprintf(stderr, "reject: min_confidence %.4f (by hand): CV coverage %.4f, precision %.4f\n",
+                 static_cast<double>(r.min_confidence), r.coverage, r.precision);
+  } else if (opt.default_head != model::Head::Svm) {
+    r = reject_at(svm.cv_decisions, 0.f);
+    std::fprintf(stderr, "reject: no CV threshold for the %s head (the CV confidences are the SVM's): 0, never reject\n",
+                 model::to_string(opt.default_head));
+  } else {
+    r = choose_min_confidence(svm.cv_decisions, opt.target_precision);
+    std::fprintf(stderr, "reject: min_confidence %.4f: CV coverage %.4f, precision %.4f (target %.4f%s)\n",
+                 static_cast<double>(r.min_confidence), r.coverage, r.precision, opt.target_precision,
+                 r.reached ? "" : ", NOT reached: the most precise threshold");
+  }
+  return r;
 }
 
 }  // namespace
@@ -210,6 +232,8 @@ std::string build_model(const std::vector<Sample>& all, const BuildOptions& opt,
   out->svm_weights = svm.weights;
   out->svm_bias = svm.bias;
   out->softmax_temperature = svm.softmax_temperature;
+  const RejectChoice reject = choose_reject_threshold(svm, opt);
+  out->min_confidence = reject.min_confidence;
 
   // 5. VFH database (seed 000's global method), optionally capped per class in dataset order.
   std::vector<std::uint32_t> per_class(C, 0);
@@ -250,6 +274,10 @@ std::string build_model(const std::vector<Sample>& all, const BuildOptions& opt,
   ok &= out->params.add_f32("train.w_vfh", best_w[1]);
   ok &= out->params.add_f32("train.w_geometry", best_w[2]);
   ok &= out->params.add_u32("train.geom_layout", static_cast<std::uint32_t>(layout));
+  ok &= out->params.add_f32("train.reject_target", static_cast<float>(opt.target_precision));
+  ok &= out->params.add_u32("train.reject_by_hand", opt.min_confidence >= 0.f ? 1u : 0u);
+  ok &= out->params.add_f32("train.reject_cv_cover", static_cast<float>(reject.coverage));
+  ok &= out->params.add_f32("train.reject_cv_prec", static_cast<float>(reject.precision));
   if (!ok) return "too many parameters";
   return "";
 }

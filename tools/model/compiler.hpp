@@ -99,6 +99,11 @@ struct BuildOptions {
   CloudSource source = CloudSource::FrontEnd;
   /// The model's geometry layout; None = Silhouette for the front end, LwhProfile for PCD clouds.
   model::GeomLayout geom_layout = model::GeomLayout::None;
+  /// Reject threshold (docs/model-format.md "Reject threshold"): the lowest at which the SVM's
+  /// out-of-fold precision on the accepted training vehicles reaches target_precision, unless
+  /// min_confidence >= 0 sets it by hand.
+  double target_precision = 0.98;
+  float min_confidence = -1.f;
 };
 
 /// k-means vocabulary, idf, inverted index, scaling, SVM (C by CV), VFH database, parameters.

@@ -12,6 +12,28 @@
 
 namespace avc::tools {
 
+namespace {
+
+/// The reject threshold, with the cross-validated coverage and precision the compiler recorded.
+void print_reject(const model::ModelView& v) {
+  const model::ModelInfo& i = v.info();
+  std::printf("reject          min_confidence %.4f", static_cast<double>(i.min_confidence));
+  const model::Param* cover = v.params().find("train.reject_cv_cover");
+  const model::Param* prec = v.params().find("train.reject_cv_prec");
+  const model::Param* target = v.params().find("train.reject_target");
+  const model::Param* by_hand = v.params().find("train.reject_by_hand");
+  if (cover && prec && target && by_hand) {
+    char how[48] = "by hand";
+    if (!by_hand->as_u32()) std::snprintf(how, sizeof how, "target precision %.4f", static_cast<double>(target->as_f32()));
+    std::printf(" (%s): CV coverage %.4f, precision %.4f\n", how, static_cast<double>(cover->as_f32()),
+                static_cast<double>(prec->as_f32()));
+  } else {
+    std::printf(" (%s)\n", i.min_confidence == 0.f ? "never reject; no CV record" : "no CV record");
+  }
+}
+
+}  // namespace
+
 int inspect_main(int argc, char** argv) {
   std::size_t probes = 0;
   const char* path = nullptr;
@@ -71,6 +93,7 @@ int inspect_main(int argc, char** argv) {
               i.vote_target_kind == model::VoteTargetKind::Class ? "class" : "vehicle");
   std::printf("vfh database    N = %u, k = %u\n", i.vfh_db_count, i.vfh_knn);
   std::printf("default head    %s\n", model::to_string(i.default_head));
+  print_reject(v);
   std::printf("trained on      %u vehicles\n", i.train_vehicles);
   // Zeroed feature blocks (descriptor choice: scale 0 switches a dimension off).
   std::size_t off[3] = {0, 0, 0};

@@ -180,6 +180,15 @@ SvmResult train_svm(const std::vector<std::vector<float>>& x, const std::vector<
       best_t = static_cast<float>(t);
     }
   }
+  // Out-of-fold confidences at T: the winner's softmax probability, 1 / sum exp((m - max) / T).
+  std::vector<CvDecision> decisions(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& m = best_cv_margins[i];
+    const double mx = *std::max_element(m.begin(), m.end());
+    double z = 0.0;
+    for (const double v : m) z += std::exp((v - mx) / static_cast<double>(best_t));
+    decisions[i] = {static_cast<float>(1.0 / z), argmax(m) == y[i]};
+  }
   std::vector<std::size_t> all(n);
   for (std::size_t i = 0; i < n; ++i) all[i] = i;
   SvmResult final_model = fit(x, y, all, n_classes, best.c, opt);
@@ -187,6 +196,7 @@ SvmResult train_svm(const std::vector<std::vector<float>>& x, const std::vector<
   final_model.cv_macro = best.cv_macro;
   final_model.softmax_temperature = best_t;
   final_model.cv_table = table;
+  final_model.cv_decisions = std::move(decisions);
   if (progress) {
     char line[160];
     std::snprintf(line, sizeof line, "svm: chose C = %g (CV macro %.4f), softmax T = %.4g", best.c, best.cv_macro,

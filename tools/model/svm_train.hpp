@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "reject_threshold.hpp"
+
 namespace avc::tools {
 
 struct SvmTrainOptions {
@@ -25,6 +27,9 @@ struct SvmResult {
   double cv_macro = 0.0;       ///< macro-averaged per-class recall, at the chosen C (the criterion)
   float softmax_temperature = 1.f;
   std::vector<std::pair<double, double>> cv_table;  ///< (C, macro accuracy) for every C tried
+  /// Every training vehicle's out-of-fold decision at the chosen C, with confidence =
+  /// softmax(margins / T) of the winner at the fitted T (the reject threshold's input).
+  std::vector<CvDecision> cv_decisions;
 };
 
 /// Decision values w_c . x + b_c, double accumulation in index order (as bow::Classifier).

@@ -13,7 +13,10 @@
 namespace avc::model {
 
 inline constexpr std::array<char, 8> kMagic = {'A', 'V', 'C', 'M', 'D', 'L', '\r', '\n'};
-inline constexpr std::uint16_t kFormatVersion = 1;
+/// Version 2 adds the reject threshold (hdr::kMinConfidence) in what version 1 reserved; a
+/// version-1 blob (zeros there) still loads, with threshold 0 (never reject).
+inline constexpr std::uint16_t kFormatVersion = 2;
+inline constexpr std::uint16_t kOldestFormatVersion = 1;
 inline constexpr std::uint32_t kHeaderBytes = 256;
 inline constexpr std::uint32_t kByteOrderMark = 0x0A0B0C0Du;  ///< stored as 0D 0C 0B 0A
 inline constexpr std::uint32_t kSectionAlign = 16;
@@ -161,7 +164,9 @@ inline constexpr std::size_t kGeomProfileBins = 128;  // u32 P
 inline constexpr std::size_t kScalingKind = 132;      // u32 ScalingKind
 inline constexpr std::size_t kSoftmaxT = 136;         // f32 SVM softmax temperature (> 0)
 inline constexpr std::size_t kTrainVehicles = 140;    // u32 number of training vehicles
-inline constexpr std::size_t kReserved = 144;         // zeros up to kHeaderBytes
+inline constexpr std::size_t kMinConfidence = 144;    // f32 reject threshold of the default head, [0, 1] (v2)
+inline constexpr std::size_t kReservedV1 = 144;       // version 1: zeros from here to kHeaderBytes
+inline constexpr std::size_t kReserved = 148;         // zeros up to kHeaderBytes
 }  // namespace hdr
 
 /// FNV-1a 64 (Fowler/Noll/Vo), the content hash written into the header.

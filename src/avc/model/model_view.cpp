@@ -133,9 +133,10 @@ Status load_model(std::span<const std::uint8_t> bytes, const char* file_name, Mo
     return fail(message, file_name, Status::Corrupt, "bad magic: not an .avcm model file");
   }
   const std::uint16_t version = h.read_u16();
-  if (version != kFormatVersion) {
+  if (version < kOldestFormatVersion || version > kFormatVersion) {
     return fail(message, file_name, Status::Unsupported,
-                "unknown format version %u (this build reads version %u)", version, kFormatVersion);
+                "unknown format version %u (this build reads versions %u to %u)", version, kOldestFormatVersion,
+                kFormatVersion);
   }
   const std::uint16_t header_size = h.read_u16();
   if (header_size != kHeaderBytes) {
@@ -204,11 +205,14 @@ Status load_model(std::span<const std::uint8_t> bytes, const char* file_name, Mo
   const std::uint32_t scaling = h.read_u32();
   info.softmax_temperature = h.read_f32();
   info.train_vehicles = h.read_u32();
-  AVC_ASSERT(!h.overflow() && h.position() == hdr::kReserved);  // the reads follow hdr:: exactly
-  const std::span<const std::uint8_t> reserved = h.carve_out(kHeaderBytes - hdr::kReserved);
+  // Version 1 reserved everything from here; version 2 holds the reject threshold first.
+  AVC_ASSERT(!h.overflow() && h.position() == hdr::kReservedV1);  // the reads follow hdr:: exactly
+  if (version >= 2) info.min_confidence = h.read_f32();
+  const std::size_t reserved_at = h.position();
+  const std::span<const std::uint8_t> reserved = h.carve_out(kHeaderBytes - reserved_at);
   for (std::size_t i = 0; i < reserved.size(); ++i) {
     if (reserved[i] != 0) {
-      return fail(message, file_name, Status::Corrupt, "reserved header byte %zu is not zero", hdr::kReserved + i);
+      return fail(message, file_name, Status::Corrupt, "reserved header byte %zu is not zero", reserved_at + i);
     }
   }
   if (!valid_fixed_string(model_id.data(), kModelIdBytes, false)) {
@@ -277,12 +281,16 @@ Status load_model(std::span<const std::uint8_t> bytes, const char* file_name, Mo
     return fail(message, file_name, Status::Corrupt, "softmax temperature %g is not positive",
                 static_cast<double>(info.softmax_temperature));
   }
+  if (!std::isfinite(info.min_confidence) || info.min_confidence < 0.f || info.min_confidence > 1.f) {
+    return fail(message, file_name, Status::Corrupt, "minimum confidence %g outside [0, 1]",
+                static_cast<double>(info.min_confidence));
+  }
 
   // 4. Section table: inside the body, after the header; every required section exactly once,
   //    aligned, inside the body, with the size its header counts imply, not overlapping.
   if (info.section_count != static_cast<std::uint32_t>(kNumSections)) {
     return fail(message, file_name, Status::Corrupt, "%u sections, version %u has %d", info.section_count,
-                kFormatVersion, kNumSections);
+                version, kNumSections);
   }
   const std::uint64_t table_end =
       static_cast<std::uint64_t>(table_offset) + static_cast<std::uint64_t>(info.section_count) * kSectionEntryBytes;

@@ -74,6 +74,9 @@ struct ModelInfo {
   ScalingKind scaling_kind = ScalingKind::Standard;
   float softmax_temperature = 1.f;
   std::uint32_t train_vehicles = 0;
+  /// Reject threshold of the default head: a confidence below it is "not classifiable"
+  /// (pipeline::VehiclePipeline); 0 = never reject (every version-1 blob).
+  float min_confidence = 0.f;
   std::uint32_t section_count = 0;
 };
 
@@ -129,7 +132,7 @@ class ModelView {
 /// @param[out] out the view; left invalid on failure.
 /// @param[out] message NUL-terminated explanation on failure (truncated to fit), "" on success.
 /// @return Ok; Corrupt (truncation, CRC, bad magic, inconsistent sizes/offsets, bad values);
-///         Unsupported (unknown format version, unknown section); Mismatch (a class name this
+///         Unsupported (format version outside 1..2, unknown section); Mismatch (a class name this
 ///         build does not know). Never reads outside `bytes`.
 Status load_model(std::span<const std::uint8_t> bytes, const char* file_name, ModelView* out,
                   std::span<char> message);

@@ -70,6 +70,9 @@ Status build_blob(const ModelData& m, std::vector<std::uint8_t>* out, std::span<
   if (G > kMaxGeomDims) return invalid(message, "too many geometry dims");
   if (N == 0 || m.vfh_database.size() != N * kVfhDims) return invalid(message, "VFH database needs N >= 1 rows of 308");
   if (m.params.size() > kMaxParams) return invalid(message, "too many parameters");
+  if (!(m.min_confidence >= 0.f && m.min_confidence <= 1.f)) {  // NaN fails too
+    return invalid(message, "minimum confidence %g outside [0, 1]", static_cast<double>(m.min_confidence));
+  }
 
   struct Sec {
     SectionId id;
@@ -129,6 +132,7 @@ Status build_blob(const ModelData& m, std::vector<std::uint8_t>* out, std::span<
   store_u32le(&o[hdr::kScalingKind], static_cast<std::uint32_t>(m.scaling_kind));
   store_f32le(&o[hdr::kSoftmaxT], m.softmax_temperature);
   store_u32le(&o[hdr::kTrainVehicles], m.train_vehicles);
+  store_f32le(&o[hdr::kMinConfidence], m.min_confidence);
 
   for (std::size_t s = 0; s < secs.size(); ++s) {
     std::uint8_t* e = &o[table_offset + s * kSectionEntryBytes];

@@ -43,6 +43,7 @@ struct ModelData {
   std::uint32_t vfh_knn = 1;
   float softmax_temperature = 1.f;
   std::uint32_t train_vehicles = 0;
+  float min_confidence = 0.f;        ///< reject threshold of the default head, [0, 1]; 0 = never
 
   std::uint32_t geom_dims() const;
   std::uint32_t feature_dims() const { return vocab_size + kVfhDims + geom_dims(); }

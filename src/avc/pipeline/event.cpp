@@ -102,6 +102,8 @@ std::size_t format_event_json(const Event& e, std::span<char> out) {
   w.uinteger(e.id);
   w.key("class");
   w.string(event_class_name(e.class_id));
+  w.key("best_guess");
+  w.string(event_class_name(e.best_guess_id));
   w.key("confidence");
   w.number(e.confidence, 4);
   w.key("scores");

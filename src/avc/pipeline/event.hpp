@@ -41,6 +41,8 @@ inline constexpr int kUnknownClass = -1;
 struct Event {
   std::uint64_t id = 0;          ///< vehicle id, 1-based, in order of t_end_s within a run
   int class_id = kUnknownClass;  ///< index into kClassNames, or kUnknownClass
+  int best_guess_id = kUnknownClass;  ///< the classifier's winner: class_id, unless the vehicle
+                                      ///< was rejected (confidence below the threshold)
   float confidence = 0.f;        ///< the winning class's probability-like score, [0, 1]
   std::array<float, kNumClasses> scores{};  ///< per-class scores, same scale as confidence
   FixedString<16> head;          ///< classifier head that decided ("svm", "vote", "vfh")
@@ -66,10 +68,11 @@ struct Event {
 inline constexpr std::size_t kMaxEventJsonBytes = 1024;
 
 /// @brief Serialises `e` as one JSON object followed by '\n' into `out` (JSON Lines).
-/// Keys, in this order: id, class, confidence, scores {bike..suv}, head, model_id, speed_mps,
-/// speed_source, length_m, width_m, height_m, t_start_s, t_end_s, latency_ms, compute_ms, scans,
-/// points,
-/// truncated. Non-finite numbers become null; strings are JSON-escaped. No heap, locale-free
+/// Keys, in this order: id, class, best_guess, confidence, scores {bike..suv}, head, model_id,
+/// speed_mps, speed_source, length_m, width_m, height_m, t_start_s, t_end_s, latency_ms,
+/// compute_ms, scans, points, truncated. class is "unknown" for a rejected vehicle (confidence
+/// below the reject threshold) while best_guess names the classifier's winner; both are
+/// "unknown" when there was no decision. Non-finite numbers become null; strings are JSON-escaped. No heap, locale-free
 /// (std::to_chars).
 /// @return bytes written (including the '\n'), or 0 if `out` is too small (then `out` holds
 /// garbage and must not be used).

@@ -50,6 +50,17 @@ Status VehiclePipeline::init(const VehiclePipelineConfig& cfg, const model::Mode
   if (const Status s = classifier_->load(model, model_name, message); s != Status::Ok) return s;
   model_ = &model;
   head_ = cfg.use_model_head ? model.info().default_head : cfg.head;
+  if (std::isnan(cfg.min_confidence) || cfg.min_confidence > 1.f) {
+    if (!message.empty()) {
+      std::snprintf(message.data(), message.size(), "min_confidence %g outside [0, 1] (< 0: the model's)",
+                    static_cast<double>(cfg.min_confidence));
+    }
+    return Status::InvalidArgument;
+  }
+  // The model's threshold was calibrated on its default head's confidences.
+  min_confidence_ = cfg.min_confidence >= 0.f                    ? cfg.min_confidence
+                    : head_ == model.info().default_head ? model.info().min_confidence
+                                                         : 0.f;
 
   if (descriptors_.reserve(cfg.features) != Status::Ok) {
     say(message, "features: invalid descriptor configuration (radius, leaf or capacities)");
@@ -136,9 +147,15 @@ Status VehiclePipeline::next_event(speed::SpeedSource& source, Event* out) {
     out->class_id = kUnknownClass;
     return Status::Ok;
   }
-  out->class_id = result_.class_id;
+  out->best_guess_id = result_.class_id;
   out->confidence = result_.confidence;
   finite_or_zero(&out->confidence);
+  if (out->confidence < min_confidence_) {
+    ++stats_.rejected;  // not classifiable: for manual review, with the best guess kept
+    out->class_id = kUnknownClass;
+  } else {
+    out->class_id = result_.class_id;
+  }
   for (int c = 0; c < kNumClasses; ++c) {
     out->scores[static_cast<std::size_t>(c)] = result_.scores[static_cast<std::size_t>(c)];
     finite_or_zero(&out->scores[static_cast<std::size_t>(c)]);

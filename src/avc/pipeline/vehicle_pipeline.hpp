@@ -39,6 +39,10 @@ struct VehiclePipelineConfig {
   bow::ClassifierLimits limits;          ///< classifier scratch capacities
   bool use_model_head = true;            ///< true: the model's default head; false: `head`
   model::Head head = model::Head::Svm;   ///< used when use_model_head is false
+  /// Reject threshold ("not classifiable"): a vehicle whose confidence is below it gets class
+  /// unknown, its best guess kept (Event::best_guess_id). < 0: the model's own (its header's
+  /// min_confidence, calibrated for its default head, so 0 when another head runs); else [0, 1].
+  float min_confidence = -1.f;
 };
 
 /// Counters since init (single-threaded: read them on the processing thread).
@@ -47,6 +51,7 @@ struct VehiclePipelineStats {
   std::uint64_t scans_skipped = 0;      ///< refused by the front end (partial, wrong layout)
   std::uint64_t events = 0;             ///< events produced by next_event()
   std::uint64_t unclassified = 0;       ///< events with class "unknown" (descriptor/classifier failure)
+  std::uint64_t rejected = 0;           ///< events with class "unknown": confidence below the threshold
   std::uint64_t descriptor_failures = 0;///< DescriptorWorkspace::compute failed or no VFH
   std::uint64_t classify_failures = 0;  ///< Classifier::classify refused the vehicle
   std::uint64_t speed_fallbacks = 0;    ///< events whose speed did not come from the camera or truth
@@ -67,7 +72,7 @@ class VehiclePipeline {
   /// @param[out] message NUL-terminated explanation on failure ("" on success).
   /// @return Ok; InvalidArgument (front-end or descriptor configuration; message names it);
   /// Mismatch (model built with other parameters; message names the first one and both
-  /// values); Overflow (model beyond the classifier limits); or the classifier's status.
+  /// values); InvalidArgument also for a min_confidence above 1 or NaN; Overflow (model beyond the classifier limits); or the classifier's status.
   Status init(const VehiclePipelineConfig& cfg, const model::ModelView& model, const char* model_name,
               std::span<char> message);
   bool ready() const { return front_end_ != nullptr; }
@@ -87,7 +92,9 @@ class VehiclePipeline {
 
   /// @brief Registers the oldest pending vehicle with speeds from `source`, computes its
   /// descriptors, classifies it and fills `*out` (everything but latency_ms). A vehicle whose
-  /// descriptors or classification fail still gives an event, with class unknown (counted).
+  /// descriptors or classification fail still gives an event, with class unknown (counted); so
+  /// does one whose confidence is below min_confidence() (counted as rejected; best_guess_id,
+  /// confidence and scores are the classifier's).
   /// @return Ok (`*out` filled); NotFound when nothing is pending (or every pending vehicle
   /// was dropped by the front end: no usable speed, too short; counted there).
   Status next_event(speed::SpeedSource& source, Event* out);
@@ -98,6 +105,8 @@ class VehiclePipeline {
   const cloud::Vehicle& last_vehicle() const { return vehicle_; }
   const bow::ClassifyResult& last_result() const { return result_; }
   model::Head head() const { return head_; }
+  /// The reject threshold in force (after init): the configured one, or the model's.
+  float min_confidence() const { return min_confidence_; }
 
  private:
   VehiclePipelineConfig cfg_;
@@ -107,6 +116,7 @@ class VehiclePipeline {
   std::unique_ptr<bow::Classifier> classifier_;
   const model::ModelView* model_ = nullptr;
   model::Head head_ = model::Head::Svm;
+  float min_confidence_ = 0.f;
   FixedVector<float> fpfh_flat_;  ///< keypoints x 33, row-major, for the classifier
   FixedVector<float> geometry_;   ///< the model's geometry block
   bow::ClassifyResult result_;

@@ -206,6 +206,27 @@ ConfigKey key_enum(std::string sec, std::string name, std::string doc, std::stri
   return k;
 }
 
+/// A real in [lo, hi], or `word` (stored as -1): a value that may defer to another source.
+ConfigKey key_real_or(std::string sec, std::string name, std::string unit, std::string doc, float& f,
+                      double lo, double hi, std::string word) {
+  ConfigKey k{std::move(sec), std::move(name), std::move(unit), std::move(doc), {}, {}};
+  k.set = [&f, lo, hi, word](std::string_view v) -> std::string {
+    double x = 0;
+    if (trim(v) == word) x = -1.0;
+    else if (!parse_double(v, &x)) return "not a number nor '" + word + "'";
+    if (x != -1.0 && (x < lo || x > hi)) return "out of range " + range_text(lo, hi) + " (or -1 or '" + word + "')";
+    f = static_cast<float>(x);
+    return "";
+  };
+  k.get = [&f, word] {
+    if (f < 0.f) return word;
+    char buf[32];
+    const auto r = std::to_chars(buf, buf + sizeof buf, f);
+    return std::string(buf, r.ptr);
+  };
+  return k;
+}
+
 ConfigKey key_int_list(std::string sec, std::string name, std::string unit, std::string doc,
                        std::vector<int>& f, std::size_t min_n, std::size_t max_n, int lo, int hi) {
   ConfigKey k{std::move(sec), std::move(name), std::move(unit), std::move(doc), {}, {}};
@@ -519,6 +540,7 @@ std::vector<ConfigKey> config_keys(AvcdConfig& c) {
   // [model]
   k.push_back(key_string("model", "path", "the .avcm model blob (avcd info FILE shows its header)", c.model.path));
   k.push_back(key_enum("model", "head", "classifier head: default (the model's own), svm, vote (tf-idf voting), vfh (VFH nearest neighbours)", c.model.head, {"default", "svm", "vote", "vfh"}));
+  k.push_back(key_real_or("model", "min_confidence", "", "reject threshold: a vehicle classified with a lower confidence gets class unknown (GPIO code 0) and its best_guess; model (or -1) = the model's own (avcd info shows it; 0 when model.head is not the model's default head); 0 = never reject", c.model.min_confidence, 0.0, 1.0, "model"));
   // [camera]
   k.push_back(key_bool("camera", "enabled", "false: no camera; every vehicle uses the speed fallback", c.camera.enabled));
   k.push_back(key_string("camera", "device", "V4L2 capture device", c.camera.device));

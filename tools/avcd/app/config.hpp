@@ -29,6 +29,7 @@ namespace avcd {
 struct ModelConfig {
   std::string path = "/usr/share/avcd/models/default.avcm";  ///< the .avcm model blob
   std::string head = "default";  ///< classifier head: default (the model's), svm, vote, vfh
+  float min_confidence = -1.f;   ///< reject threshold [0, 1]; -1 ("model"): the model's own
 };
 
 /// [camera]: device, image, calibration (vision::CameraModel is built from these at start).

@@ -83,6 +83,8 @@ int avcd_info_main(int argc, char** argv) {
               h.vote_target_kind == avc::model::VoteTargetKind::Class ? "class" : "vehicle", h.postings_count);
   std::printf("vfh_database     %u descriptors, k = %u\n", h.vfh_db_count, h.vfh_knn);
   std::printf("default_head     %s\n", avc::model::to_string(h.default_head));
+  std::printf("min_confidence   %.4f%s\n", static_cast<double>(h.min_confidence),
+              h.min_confidence > 0.f ? " (below: class unknown, model.min_confidence overrides)" : " (never reject)");
   std::printf("train_vehicles   %u\n", h.train_vehicles);
   std::printf("sections         %u\n", h.section_count);
   for (std::size_t i = 0; i < h.section_count; ++i) {

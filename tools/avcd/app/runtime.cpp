@@ -660,6 +660,7 @@ void Processor::publish() {
   const auto& ps = pipe_.stats();
   sh_.counters.vehicles.store(fs.vehicles_started, r);
   sh_.counters.truncated.store(ps.truncated, r);
+  sh_.counters.rejected.store(ps.rejected, r);
   sh_.counters.speed_fallbacks.store(ps.speed_fallbacks, r);
   sh_.counters.scans_processed.store(ps.scans, r);
   sh_.counters.latency_p50_ms.store(latency_.p50_ms(), r);
@@ -854,6 +855,7 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
   pc.front_end = cfg.front_end;
   pc.features = cfg.features;
   if (!parse_head(cfg.model.head, &pc)) return refuse(2, "model.head: unknown head '" + cfg.model.head + "'");
+  pc.min_confidence = cfg.model.min_confidence;
   auto pipeline = std::make_unique<avc::pipeline::VehiclePipeline>();
   if (pipeline->init(pc, model.view(), model.path(), msg) != Status::Ok)
     return refuse(2, std::string(msg.data()) + " (refusing to start)");

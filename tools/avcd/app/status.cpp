@@ -23,6 +23,7 @@ CountersSnapshot snapshot(const Counters& c) {
   s.vehicles = c.vehicles.load(r);
   s.vehicles_discarded = c.vehicles_discarded.load(r);
   s.truncated = c.truncated.load(r);
+  s.rejected = c.rejected.load(r);
   s.events = c.events.load(r);
   s.event_log_errors = c.event_log_errors.load(r);
   s.speed_fallbacks = c.speed_fallbacks.load(r);
@@ -39,11 +40,11 @@ std::size_t format_status_line(const CountersSnapshot& s, double uptime_s, char*
       out, size,
       "avcd status t=%.1fs serial=%s scans=%" PRIu64 " telegrams=%" PRIu64 " crc_errors=%" PRIu64
       " resyncs=%" PRIu64 " reconnects=%" PRIu64 " camera=%s frames=%" PRIu64 " camera_faults=%" PRIu64
-      " vehicles=%" PRIu64 " events=%" PRIu64 " discarded=%" PRIu64 " truncated=%" PRIu64 " drops=%" PRIu64
+      " vehicles=%" PRIu64 " events=%" PRIu64 " discarded=%" PRIu64 " truncated=%" PRIu64 " rejected=%" PRIu64 " drops=%" PRIu64
       "/%" PRIu64 " speed_fallbacks=%" PRIu64 " log_errors=%" PRIu64 " latency_ms=%.1f/%.1f",
       uptime_s, s.serial_up ? "up" : "down", s.scans, s.telegrams, s.crc_errors, s.resyncs,
       s.reconnects, s.camera_up ? "up" : "down", s.frames, s.camera_faults, s.vehicles, s.events,
-      s.vehicles_discarded, s.truncated, s.scan_drops, s.frame_drops, s.speed_fallbacks, s.event_log_errors,
+      s.vehicles_discarded, s.truncated, s.rejected, s.scan_drops, s.frame_drops, s.speed_fallbacks, s.event_log_errors,
       static_cast<double>(s.latency_p50_ms), static_cast<double>(s.latency_max_ms));
   if (n < 0) {
     out[0] = '\0';

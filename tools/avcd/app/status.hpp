@@ -27,6 +27,7 @@ struct Counters {
   std::atomic<std::uint64_t> vehicles{0};         ///< vehicles segmented (events + discarded)
   std::atomic<std::uint64_t> vehicles_discarded{0}; ///< too short / too few points (no event)
   std::atomic<std::uint64_t> truncated{0};        ///< vehicles cut by a configured maximum
+  std::atomic<std::uint64_t> rejected{0};         ///< events with class unknown: below model.min_confidence
   std::atomic<std::uint64_t> events{0};           ///< events synced to the log
   std::atomic<std::uint64_t> event_log_errors{0}; ///< appends that failed (event on stdout only)
   std::atomic<std::uint64_t> speed_fallbacks{0};  ///< vehicles registered with a fallback speed
@@ -43,7 +44,7 @@ struct CountersSnapshot {
   bool serial_up;
   std::uint64_t frames, camera_faults, frame_drops;
   bool camera_up;
-  std::uint64_t vehicles, vehicles_discarded, truncated, events, event_log_errors, speed_fallbacks;
+  std::uint64_t vehicles, vehicles_discarded, truncated, rejected, events, event_log_errors, speed_fallbacks;
   std::uint64_t frames_processed, scans_processed;
   float latency_p50_ms, latency_max_ms;
 };
@@ -51,8 +52,8 @@ CountersSnapshot snapshot(const Counters& c);
 
 /// One line, no newline, e.g.
 /// "avcd status t=10.0s serial=up scans=750 telegrams=750 crc_errors=0 resyncs=0 reconnects=0
-///  camera=up frames=250 camera_faults=0 vehicles=3 events=3 drops=0/0 speed_fallbacks=0
-///  latency_ms=4.1/9.8"  (drops = scans/frames; latency = p50/max).
+///  camera=up frames=250 camera_faults=0 vehicles=3 events=3 discarded=0 truncated=0 rejected=0
+///  drops=0/0 speed_fallbacks=0 log_errors=0 latency_ms=4.1/9.8"  (drops = scans/frames; latency = p50/max).
 /// @return characters written (truncated to size - 1, always NUL-terminated).
 std::size_t format_status_line(const CountersSnapshot& s, double uptime_s, char* out, std::size_t size);
 
