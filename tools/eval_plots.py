@@ -12,7 +12,10 @@ and for all heads together:
   pr_curves.png    micro-averaged precision-recall curve per head (all (vehicle, class) pairs
                    ranked by score), the way seed 000's fig. 3 compares descriptors, with the
                    80 % precision line the paper reads recall at;
-  pr_summary.json  average precision and recall at >= 80 % precision, per head and class.
+  pr_summary.json  average precision and recall at >= 80 % precision, per head and class;
+  reject.png       the reject option: precision on the accepted vehicles against coverage (share
+                   accepted) over thresholds 0..1, per head, the threshold in force marked
+                   (reports without a "reject" block are skipped).
 With --table: prints a markdown table, one row per report (LABEL), with the overall accuracy
 and the macro-averaged per-class accuracy of every head.
 """
@@ -150,15 +153,8 @@ def main():
                                                   "recall_at_precision_0.8": recall_at_precision(r, pr)}
             ax.plot(r, pr, drawstyle="steps-post", label="%s (AP %.2f)" % (names[c], ap))
         ax.axhline(0.8, color="grey", linestyle=":", linewidth=1)
-        ax.set_xlim(0, 1.02)
-        ax.set_ylim(0, 1.02)
-        ax.set_xlabel("recall")
-        ax.set_ylabel("precision")
-        ax.set_title("%s head, one-vs-rest per class\n%s" % (head, title_model), fontsize=9)
-        ax.legend(fontsize=7, loc="lower left")
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, "pr_%s.png" % head), dpi=110)
-        plt.close(fig)
+        finish_unit_plot(fig, ax, "recall", "precision", "%s head, one-vs-rest per class\n%s" % (head, title_model), 7,
+                         os.path.join(out, "pr_%s.png" % head))
         r, pr = pr_curve(micro)
         ap = average_precision(r, pr)
         r80 = recall_at_precision(r, pr)
@@ -168,20 +164,46 @@ def main():
         ax_all.plot(r, pr, drawstyle="steps-post",
                     label="%s: macro acc. %.3f, AP %.3f, recall@P80 %.3f" % (head, h["macro_accuracy"], ap, r80))
     ax_all.axhline(0.8, color="grey", linestyle=":", linewidth=1)
-    ax_all.set_xlim(0, 1.02)
-    ax_all.set_ylim(0, 1.02)
-    ax_all.set_xlabel("recall")
-    ax_all.set_ylabel("precision")
-    ax_all.set_title("Precision-recall per head (micro-averaged over classes)\n%s" % title_model, fontsize=9)
-    ax_all.legend(fontsize=8, loc="lower left")
-    fig_all.tight_layout()
-    fig_all.savefig(os.path.join(out, "pr_curves.png"), dpi=110)
-    plt.close(fig_all)
+    finish_unit_plot(fig_all, ax_all, "recall", "precision",
+                     "Precision-recall per head (micro-averaged over classes)\n%s" % title_model, 8,
+                     os.path.join(out, "pr_curves.png"))
+    plot_reject(report, heads, title_model, out)
     with open(os.path.join(out, "pr_summary.json"), "w") as f:
         json.dump(summary, f, indent=1)
     print("eval_plots: wrote %s" % ", ".join(
         sorted(n for n in os.listdir(out) if n.endswith(".png") or n == "pr_summary.json")))
     return 0
+
+
+def finish_unit_plot(fig, ax, xlabel, ylabel, title, legend_size, path):
+    """Axes [0, 1.02] x [0, 1.02], labels, title, legend at the lower left; saves and closes."""
+    ax.set_xlim(0, 1.02)
+    ax.set_ylim(0, 1.02)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.set_title(title, fontsize=9)
+    ax.legend(fontsize=legend_size, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def plot_reject(report, heads, title_model, out):
+    """Coverage-precision curves of the reject option (avc-eval's heads.H.reject)."""
+    rejects = {h: report["heads"][h]["reject"] for h in heads if "reject" in report["heads"][h]}
+    if not rejects:
+        return
+    fig, ax = plt.subplots(figsize=(6.4, 5.2))
+    for head, r in rejects.items():
+        rows = [t for t in r["table"] if t["coverage"] > 0]
+        line, = ax.plot([t["coverage"] for t in rows], [t["precision"] for t in rows], marker=".",
+                        label="%s: at %.3f coverage %.3f, precision %.3f"
+                        % (head, r["min_confidence"], r["coverage"], r["precision"]))
+        ax.plot([r["coverage"]], [r["precision"]], marker="o", markersize=9, fillstyle="none",
+                color=line.get_color())
+    finish_unit_plot(fig, ax, "coverage (share of vehicles accepted)", "precision on the accepted vehicles",
+                     "Reject option over thresholds 0..1 (circle: the threshold in force)\n%s" % title_model, 8,
+                     os.path.join(out, "reject.png"))
 
 
 if __name__ == "__main__":

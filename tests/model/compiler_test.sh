@@ -21,6 +21,10 @@ echo "compiler_test: two builds byte-identical ($(stat -c %s "$tmp/a.avcm") byte
 "$bin/avc-model" inspect "$tmp/a.avcm" > "$tmp/inspect.txt" || fail "inspect"
 grep -q "compiler-test" "$tmp/inspect.txt" || fail "inspect does not name the model id"
 grep -Eq "vocabulary +K = 8 words" "$tmp/inspect.txt" || { cat "$tmp/inspect.txt"; fail "inspect: vocabulary size"; }
+grep -Eq "^reject +min_confidence [01]\.[0-9]{4} \(target precision 0\.9800\): CV coverage [01]\.[0-9]{4}, precision [01]\.[0-9]{4}$" "$tmp/inspect.txt" ||
+  { cat "$tmp/inspect.txt"; fail "inspect: reject threshold with its CV coverage and precision"; }
+"$bin/avc-model" build "${opts[@]}" --min-confidence 0.5 -o "$tmp/c.avcm" 2> "$tmp/build_c.err" || { cat "$tmp/build_c.err"; fail "build --min-confidence"; }
+"$bin/avc-model" inspect "$tmp/c.avcm" | grep -Eq "^reject +min_confidence 0\.5000 \(by hand\)" || fail "inspect: threshold set by hand"
 
 "$bin/avc-model" verify --model "$tmp/a.avcm" --data "$tmp/data" --json "$tmp/verify.json" > "$tmp/verify.txt" 2>&1 ||
   { cat "$tmp/verify.txt"; fail "verify (core path vs PCL) below 99.5 % or failed"; }
@@ -36,7 +40,12 @@ r = json.load(open(sys.argv[1]))
 text = json.dumps(r)
 for key in ("confusion", "macro", "precision", "recall"):
     assert key in text, f"report.json has no '{key}'"
-print("compiler_test: report.json has the confusion matrix, macro accuracy, precision and recall")
+rj = r["heads"]["svm"]["reject"]
+assert abs(rj["min_confidence"] - r["model"]["min_confidence"]) < 1e-9, "svm (default head) at the model's threshold"
+assert 0.0 <= rj["coverage"] <= 1.0 and 0.0 <= rj["precision"] <= 1.0, rj
+assert len(rj["table"]) == 21 and rj["table"][0]["min_confidence"] == 0.0, "coverage-precision table from threshold 0"
+print("compiler_test: report.json has the confusion matrix, macro accuracy, precision, recall and the reject option")
 PY
 ls "$tmp/report"/*.png > /dev/null 2>&1 || fail "avc-eval wrote no plots"
+[ -s "$tmp/report/reject.png" ] || fail "avc-eval wrote no reject.png"
 echo "compiler_test: ok"

@@ -32,6 +32,9 @@ TEST(TinyBlob, LoadsAndDecidesAsOnTheHostThatBuiltIt) {
   char msg[256];
   ASSERT_EQ(load_model(bytes, "tiny.avcm", &view, msg), Status::Ok) << msg;
   EXPECT_STREQ(view.model_id(), "tiny-k8-s1");
+  // Committed before format version 2: a version-1 blob still loads, without a reject threshold.
+  EXPECT_EQ(view.info().version, 1u);
+  EXPECT_EQ(view.info().min_confidence, 0.f);
   EXPECT_EQ(view.info().vocab_size, 8u);
   EXPECT_EQ(view.info().class_count, 3u);
   EXPECT_STREQ(view.class_name(0), "bike");
