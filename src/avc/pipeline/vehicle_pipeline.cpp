@@ -58,9 +58,8 @@ Status VehiclePipeline::init(const VehiclePipelineConfig& cfg, const model::Mode
     return Status::InvalidArgument;
   }
   // The model's threshold was calibrated on its default head's confidences.
-  min_confidence_ = cfg.min_confidence >= 0.f                    ? cfg.min_confidence
-                    : head_ == model.info().default_head ? model.info().min_confidence
-                                                         : 0.f;
+  if (cfg.min_confidence >= 0.f) min_confidence_ = cfg.min_confidence;
+  else min_confidence_ = head_ == model.info().default_head ? model.info().min_confidence : 0.f;
 
   if (descriptors_.reserve(cfg.features) != Status::Ok) {
     say(message, "features: invalid descriptor configuration (radius, leaf or capacities)");
