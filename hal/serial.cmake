@@ -15,3 +15,9 @@ avc_add_hal(serial
 avc_add_hal(lms200
   SOURCES lms200/lms200_driver.cpp
   DEPS avc::lms200)
+
+# Session directories (serial.avcrec, frames.avcf, scene.json, truth.json): the one loader that
+# avcd and the host tools share, with its small JSON reader (no nlohmann-json: avcd links it).
+avc_add_hal(session
+  SOURCES replay/json_lite.cpp replay/session.cpp
+  DEPS avc::hal_recording avc::cloud)

@@ -1,5 +1,5 @@
 // avcd's small JSON reader (scene.json, truth.json) against nlohmann-json on the same texts.
-#include "json_lite.hpp"
+#include "hal/json_lite.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 
 namespace {
 
-using avcd::json::Value;
+using avc::hal::json::Value;
 
 /// Compares our DOM with nlohmann's for the same text.
 void expect_same(const Value& a, const nlohmann::json& b, const std::string& where) {
@@ -37,7 +37,7 @@ TEST(JsonLite, AgreesWithNlohmannOnASceneLikeDocument) {
     "vehicles": [], "empty": {}, "big": -1.5E+3})";
   Value v;
   std::string err;
-  ASSERT_TRUE(avcd::json::parse(text, &v, &err)) << err;
+  ASSERT_TRUE(avc::hal::json::parse(text, &v, &err)) << err;
   expect_same(v, nlohmann::json::parse(text), "$");
   EXPECT_DOUBLE_EQ(v.find("scanner")->number_or("height_m", 0), 2.75);
   EXPECT_DOUBLE_EQ(v.find("scanner")->number_or("missing", 7.0), 7.0);
@@ -60,13 +60,13 @@ TEST(JsonLite, ErrorsNameLineAndColumn) {
   for (const auto& c : cases) {
     Value v;
     std::string err;
-    EXPECT_FALSE(avcd::json::parse(c.text, &v, &err)) << c.text;
+    EXPECT_FALSE(avc::hal::json::parse(c.text, &v, &err)) << c.text;
     EXPECT_NE(err.find(c.where), std::string::npos) << c.text << " -> " << err;
     EXPECT_NE(err.find(c.what), std::string::npos) << c.text << " -> " << err;
   }
   Value v;
   std::string err;
-  EXPECT_FALSE(avcd::json::parse_file("/nonexistent/scene.json", &v, &err));
+  EXPECT_FALSE(avc::hal::json::parse_file("/nonexistent/scene.json", &v, &err));
   EXPECT_NE(err.find("/nonexistent/scene.json"), std::string::npos);
 }
 

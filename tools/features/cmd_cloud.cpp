@@ -15,7 +15,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <memory>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -28,6 +27,7 @@
 #include "avc/lms200/telegram.hpp"
 #include "hal/recording_decode.hpp"
 #include "hal/recording_file.hpp"
+#include "hal/session.hpp"
 
 #if __has_include("commands.hpp")
 #include "commands.hpp"
@@ -123,93 +123,6 @@ bool parse_args(int argc, char** argv, Args* a, std::string* err) {
     return false;
   }
   return true;
-}
-
-bool read_json(const std::string& path, json* out, std::string* err) {
-  std::ifstream f(path);
-  if (!f) {
-    *err = path + ": cannot open";
-    return false;
-  }
-  std::stringstream ss;
-  ss << f.rdbuf();
-  *out = json::parse(ss.str(), nullptr, false);
-  if (out->is_discarded()) {
-    *err = path + ": not valid JSON";
-    return false;
-  }
-  return true;
-}
-
-// scene.json -> front-end config (docs/cloud.md, "Session inputs"). Unknown keys are ignored.
-bool config_from_scene(const json& scene, const std::string& path, cloud::FrontEndConfig* cfg,
-                       std::string* err) {
-  try {
-    if (scene.contains("scanner")) {
-      const json& s = scene.at("scanner");
-      cfg->mount.height_m = s.value("height_m", cfg->mount.height_m);
-      cfg->mount.lateral_m = s.value("lateral_m", cfg->mount.lateral_m);
-      cfg->mount.roll_deg = s.value("roll_deg", cfg->mount.roll_deg);
-      cfg->mount.pitch_deg = s.value("pitch_deg", cfg->mount.pitch_deg);
-      cfg->mount.yaw_deg = s.value("yaw_deg", cfg->mount.yaw_deg);
-      cfg->layout.angle_deg = s.value("angle_deg", cfg->layout.angle_deg);
-      cfg->layout.resolution_cdeg = s.value("resolution_cdeg", cfg->layout.resolution_cdeg);
-      if (s.contains("range_calibration")) {
-        const json& rc = s.at("range_calibration");
-        cfg->range.calibration.a = rc.value("a", cfg->range.calibration.a);
-        cfg->range.calibration.b_mm = rc.value("b_mm", cfg->range.calibration.b_mm);
-      }
-    }
-    if (scene.contains("lane")) {
-      const json& l = scene.at("lane");
-      cfg->lane.width_m = l.value("width_m", cfg->lane.width_m);
-      cfg->lane.near_edge_m = l.value("near_edge_m", cfg->lane.near_edge_m);
-    }
-  } catch (const json::exception& e) {
-    *err = path + ": " + e.what();
-    return false;
-  }
-  if (const char* bad = cfg->validate()) {
-    *err = path + ": front-end configuration: " + bad;
-    return false;
-  }
-  return true;
-}
-
-// truth.json -> ProfileSpeedSource (speed_profile.t_s on the recording clock, seconds).
-std::unique_ptr<cloud::ProfileSpeedSource> truth_source(const json& truth, const std::string& path,
-                                                        std::string* err) {
-  try {
-    const json& vs = truth.at("vehicles");
-    std::size_t n = 0;
-    for (const json& v : vs) n += v.at("speed_profile").at("t_s").size();
-    auto src = std::make_unique<cloud::ProfileSpeedSource>(vs.size() + 1, n + 1);
-    for (const json& v : vs) {
-      const json& p = v.at("speed_profile");
-      const json& ts = p.at("t_s");
-      const json& sp = p.at("speed_mps");
-      if (ts.size() != sp.size() || ts.empty()) {
-        *err = path + ": vehicle " + v.value("id", json()).dump() +
-               ": speed_profile t_s and speed_mps differ in length or are empty";
-        return nullptr;
-      }
-      std::vector<speed::SpeedSample> samples;
-      for (std::size_t i = 0; i < ts.size(); ++i) {
-        samples.push_back({std::llround(ts[i].get<double>() * 1e9), sp[i].get<float>()});
-      }
-      const Status s = src->add(std::llround(v.at("t_enter_s").get<double>() * 1e9),
-                                std::llround(v.at("t_exit_s").get<double>() * 1e9), samples);
-      if (s != Status::Ok) {
-        *err = path + ": vehicle " + v.value("id", json()).dump() + ": unusable speed profile (" +
-               to_string(s) + ")";
-        return nullptr;
-      }
-    }
-    return src;
-  } catch (const json::exception& e) {
-    *err = path + ": " + e.what();
-    return nullptr;
-  }
 }
 
 json summary(long index, const cloud::Vehicle& v) {
@@ -327,10 +240,18 @@ int cloud_main(int argc, char** argv) {
     std::fprintf(stderr, "%s", kUsage);
     return err.empty() ? 0 : 2;
   }
+  // The session's files, scene.json and truth.json through the shared loader (hal/session.hpp).
+  hal::SessionPaths paths;
+  err = hal::find_session(a.dir, &paths);
+  if (err.empty() && paths.scene.empty()) err = a.dir + ": no scene.json (the scanner pose and lane)";
+  hal::SessionScene scene;
+  if (err.empty()) err = hal::load_scene(paths.scene, &scene);
   cloud::FrontEndConfig cfg;
-  json scene;
-  const std::string scene_path = a.dir + "/scene.json";
-  if (!read_json(scene_path, &scene, &err) || !config_from_scene(scene, scene_path, &cfg, &err)) {
+  if (err.empty()) {
+    hal::apply_scene(scene, &cfg);
+    if (const char* bad = cfg.validate()) err = paths.scene + ": front-end configuration: " + bad;
+  }
+  if (!err.empty()) {
     std::fprintf(stderr, "avc-features cloud: %s\n", err.c_str());
     return 1;
   }
@@ -338,7 +259,6 @@ int cloud_main(int argc, char** argv) {
 
   // Speed source.
   std::unique_ptr<speed::SpeedSource> src;
-  const std::string truth_path = a.dir + "/truth.json";
   if (a.speed.rfind("configured:", 0) == 0) {
     char* end = nullptr;
     const std::string v = a.speed.substr(11);
@@ -350,15 +270,12 @@ int cloud_main(int argc, char** argv) {
     }
     src = std::make_unique<cloud::ConstantSpeedSource>(static_cast<float>(mps));
   } else if (a.speed.empty() || a.speed == "truth") {
-    json truth;
-    if (!read_json(truth_path, &truth, &err)) {
+    hal::SessionTruth truth;
+    err = paths.truth.empty() ? a.dir + ": no truth.json" : hal::load_truth(paths.truth, &truth);
+    if (err.empty()) src = hal::truth_speed_source(truth, paths.truth, &err);
+    if (!src) {
       std::fprintf(stderr, "avc-features cloud: %s (--speed truth needs it; or --speed configured:MPS)\n",
                    err.c_str());
-      return 1;
-    }
-    src = truth_source(truth, truth_path, &err);
-    if (!src) {
-      std::fprintf(stderr, "avc-features cloud: %s\n", err.c_str());
       return 1;
     }
   } else {
@@ -368,11 +285,11 @@ int cloud_main(int argc, char** argv) {
   }
 
   // The recording, decoded as the driver decoded it live.
-  const std::string rec_path = a.dir + "/serial.avcrec";
+  const std::string& rec_path = paths.serial;
   hal::RecordingReader reader;
-  if (const Status s = reader.open(rec_path); s != Status::Ok) {
-    std::fprintf(stderr, "avc-features cloud: %s: %s (%s)\n", rec_path.c_str(), to_string(s),
-                 reader.last_error());
+  err = hal::open_recording(paths, &reader);
+  if (!err.empty()) {
+    std::fprintf(stderr, "avc-features cloud: %s\n", err.c_str());
     return 1;
   }
   cloud::VehicleFrontEnd fe(cfg);

@@ -3,10 +3,12 @@
 #   avc-eval:  the device's classification path (front end -> avc::features -> avc::bow), no PCL
 # PCL is confined to pcl_features.cpp (it compiles slowly).
 
-# Shared, PCL-free: datasets, the front end on sessions, the core descriptor path, caches.
-add_library(avc_model_tools STATIC dataset.cpp samples.cpp core_path.cpp)
+# Shared, PCL-free: datasets, labels, the front end on sessions, the core descriptor path, caches.
+# Front-end clouds come from avcd's own pipeline (avcd_app, capture mode: capture.cpp).
+add_library(avc_model_tools STATIC dataset.cpp samples.cpp core_path.cpp capture.cpp session_labels.cpp data_source.cpp)
 target_include_directories(avc_model_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(avc_model_tools PUBLIC avc::bow avc::model avc::features avc::pcd avc::cloud avc::lms200 avc::rec)
+target_link_libraries(avc_model_tools PUBLIC avcd_app avc::hal_session avc::bow avc::model avc::features avc::pcd avc::cloud
+                      avc::lms200 avc::rec)
 avc_set_target_defaults(avc_model_tools)
 
 add_executable(avc-model avc_model_main.cpp inspect.cpp compiler.cpp kmeans.cpp svm_train.cpp pcl_features.cpp)

@@ -22,6 +22,7 @@
 #include "avc/bow/front_end_params.hpp"
 #include "avc/bow/geometry.hpp"
 #include "compiler.hpp"
+#include "data_source.hpp"
 #include "model_file.hpp"
 
 #ifndef AVC_TOOLS_DIR
@@ -32,7 +33,7 @@ namespace avc::tools {
 namespace {
 
 const char* kUsage =
-    "usage: avc-eval --model FILE.avcm --data DIR --out REPORT_DIR [--heads svm,vote,vfh]\n"
+    "usage: avc-eval --model FILE.avcm --data DIR [--data DIR...] --out REPORT_DIR [--heads svm,vote,vfh]\n"
     "                [--source frontend|pcd] [--limit N] [--no-plots] [--plots-script FILE]\n"
     "                [--features-cache FILE]\n"
     "  --features-cache FILE  reuse the core descriptors of an earlier run on the same dataset\n";
@@ -77,7 +78,9 @@ nlohmann::json summarise(const HeadStats& h) {
 }
 
 int run(int argc, char** argv) {
-  std::string cache, model_path, data, out_dir, heads_arg = "svm,vote,vfh", script = std::string(AVC_TOOLS_DIR) + "/eval_plots.py";
+  std::string derr;
+  DataArgs data;
+  std::string cache, model_path, out_dir, heads_arg = "svm,vote,vfh", script = std::string(AVC_TOOLS_DIR) + "/eval_plots.py";
   CloudSource source = CloudSource::FrontEnd;
   bool source_given = false, plots = true;
   std::size_t limit = 0;
@@ -90,8 +93,9 @@ int run(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (f == "--model") model_path = value();
-    else if (f == "--data") data = value();
+    if (data_flag(f, value, &data, &derr)) {
+      if (!derr.empty()) return std::fprintf(stderr, "avc-eval: %s\n", derr.c_str()), 2;
+    } else if (f == "--model") model_path = value();
     else if (f == "--out") out_dir = value();
     else if (f == "--heads") heads_arg = value();
     else if (f == "--source") {
@@ -104,10 +108,10 @@ int run(int argc, char** argv) {
     else if (f == "--no-plots") plots = false;
     else if (f == "--plots-script") script = value();
     else if (f == "--features-cache") cache = value();
-    else if (f == "--help" || f == "-h") return std::fputs(kUsage, stdout), 0;
+    else if (f == "--help" || f == "-h") return std::fputs(kUsage, stdout), std::fputs(kDataUsage, stdout), 0;
     else return std::fprintf(stderr, "avc-eval: unknown option %s\n%s", f.c_str(), kUsage), 2;
   }
-  if (model_path.empty() || data.empty() || out_dir.empty()) return std::fputs(kUsage, stderr), 2;
+  if (model_path.empty() || data.dirs.empty() || out_dir.empty()) return std::fputs(kUsage, stderr), 2;
   std::vector<HeadStats> heads;
   for (const std::string& h : split_list(heads_arg)) {
     bool found = false;
@@ -123,9 +127,9 @@ int run(int argc, char** argv) {
   char msg[512];
   if (file.load(model_path.c_str(), msg) != Status::Ok) return std::fprintf(stderr, "avc-eval: %s\n", msg), 1;
   Dataset ds;
-  std::string err = read_dataset(data, &ds);
-  if (!err.empty()) return std::fprintf(stderr, "avc-eval: %s\n", err.c_str()), 1;
-  if (!source_given) source = ds.sessions ? CloudSource::FrontEnd : CloudSource::Pcd;
+  cloud::FrontEndConfig fe;
+  std::string err = resolve_data(data, source_given, &source, &ds, &fe);
+  if (!err.empty()) return std::fprintf(stderr, "avc-eval: %s\n", err.c_str()), 2;
   const model::GeomLayout layout = file.view().info().geom_layout;
   if ((source == CloudSource::Pcd) != (layout == model::GeomLayout::LwhProfile) && layout != model::GeomLayout::None) {
     return std::fprintf(stderr, "avc-eval: model '%s' was built from %s clouds; use the same --source\n", model_path.c_str(),
@@ -134,9 +138,6 @@ int run(int argc, char** argv) {
   }
   const features::DescriptorConfig desc = default_descriptor_config();
   if (ds.sessions && !ds.entries.empty()) {
-    cloud::FrontEndConfig fe;
-    err = front_end_config_for(ds.entries[0].path, &fe);
-    if (!err.empty()) return std::fprintf(stderr, "avc-eval: %s\n", err.c_str()), 1;
     model::ParamSet running;
     (void)bow::describe_front_end(desc, fe, &running);
     if (model::check_params(file.view(), running, model_path.c_str(), msg) != Status::Ok) {
@@ -203,7 +204,7 @@ int run(int argc, char** argv) {
   nlohmann::json report = {
       {"model", {{"path", model_path}, {"id", file.view().model_id()}, {"content_hash", hash}, {"vocab", info.vocab_size},
                  {"default_head", model::to_string(info.default_head)}, {"bytes", info.total_bytes}}},
-      {"data", data},
+      {"data", data.dirs},
       {"dataset_seed", ds.seed},
       {"source", source == CloudSource::FrontEnd ? "frontend" : "pcd"},
       {"feature_path", "core (avc::features, no PCL)"},
@@ -217,7 +218,7 @@ int run(int argc, char** argv) {
   const std::string text = report.dump(1);
   err = write_file(out_dir + "/report.json", std::vector<std::uint8_t>(text.begin(), text.end()));
   if (!err.empty()) return std::fprintf(stderr, "avc-eval: %s\n", err.c_str()), 1;
-  std::printf("avc-eval: %s on %s (%zu vehicles, %zu without a decision)\n", file.view().model_id(), data.c_str(), n,
+  std::printf("avc-eval: %s on %s (%zu vehicles, %zu without a decision)\n", file.view().model_id(), data.dirs[0].c_str(), n,
               skipped.size());
   for (const HeadStats& h : heads) {
     const nlohmann::json& j = heads_json[model::to_string(h.head)];

@@ -17,6 +17,7 @@
 #include "avc/model/model_view.hpp"
 #include "avc/model/model_writer.hpp"
 #include "compiler.hpp"
+#include "data_source.hpp"
 #include "model_file.hpp"
 #include "pcl_features.hpp"
 
@@ -59,9 +60,8 @@ bool parse_head(const std::string& s, model::Head* out) {
 }
 
 const char* kBuildUsage =
-    "usage: avc-model build --data DIR -o FILE.avcm [options]\n"
-    "  --data DIR              simulator dataset (index.json) or PCD clouds + labels.csv\n"
-    "  -o FILE                 output .avcm\n"
+    "usage: avc-model build --data DIR [--data DIR...] -o FILE.avcm [options]\n"
+    "  -o FILE                 output .avcm (written only when the whole build succeeds)\n"
     "  --vocab K               vocabulary size (default 64)\n"
     "  --seed S                k-means / fold seed (default 1)\n"
     "  --restarts R            k-means restarts (default 3)\n"
@@ -88,13 +88,15 @@ const char* kBuildUsage =
 
 int build(int argc, char** argv) {
   Args a{argc, argv};
-  std::string flag, data, out_path, cache, features_path = "pcl";
+  std::string flag, out_path, cache, features_path = "pcl", derr;
+  DataArgs data;
   BuildOptions opt;
   bool source_given = false;
   std::size_t limit = 0;
   while (a.next(&flag)) {
-    if (flag == "--data") data = a.value(flag);
-    else if (flag == "-o" || flag == "--out") out_path = a.value(flag);
+    if (data_flag(flag, [&] { return std::string(a.value(flag)); }, &data, &derr)) {
+      if (!derr.empty()) return std::fprintf(stderr, "avc-model build: %s\n", derr.c_str()), 2;
+    } else if (flag == "-o" || flag == "--out") out_path = a.value(flag);
     else if (flag == "--vocab") opt.vocab = static_cast<std::uint32_t>(std::stoul(a.value(flag)));
     else if (flag == "--seed") opt.seed = std::stoull(a.value(flag));
     else if (flag == "--restarts") opt.restarts = std::stoi(a.value(flag));
@@ -148,27 +150,27 @@ int build(int argc, char** argv) {
     } else if (flag == "--id") opt.model_id = a.value(flag);
     else if (flag == "--limit") limit = std::stoull(a.value(flag));
     else if (flag == "--features-cache") cache = a.value(flag);
-    else if (flag == "--help" || flag == "-h") return std::fputs(kBuildUsage, stdout), 0;
-    else return std::fprintf(stderr, "avc-model build: unknown option %s\n%s", flag.c_str(), kBuildUsage), 2;
+    else if (flag == "--help" || flag == "-h") return std::fputs(kBuildUsage, stdout), std::fputs(kDataUsage, stdout), 0;
+    else return std::fprintf(stderr, "avc-model build: unknown option %s\n%s%s", flag.c_str(), kBuildUsage, kDataUsage), 2;
   }
-  if (data.empty() || out_path.empty()) return std::fputs(kBuildUsage, stderr), 2;
+  if (data.dirs.empty() || out_path.empty()) return std::fputs(kBuildUsage, stderr), std::fputs(kDataUsage, stderr), 2;
   if (opt.vocab == 0 || opt.vocab > model::kMaxVocab) return std::fprintf(stderr, "avc-model: --vocab 1..%u\n", model::kMaxVocab), 2;
   Dataset ds;
-  std::string err = read_dataset(data, &ds);
-  if (!err.empty()) return std::fprintf(stderr, "avc-model build: %s\n", err.c_str()), 1;
-  if (!source_given) opt.source = ds.sessions ? CloudSource::FrontEnd : CloudSource::Pcd;
-  opt.dataset_seed = ds.seed;
   cloud::FrontEndConfig fe;
-  if (ds.sessions && !ds.entries.empty()) {
-    err = front_end_config_for(ds.entries[0].path, &fe);
-    if (!err.empty()) return std::fprintf(stderr, "avc-model build: %s\n", err.c_str()), 1;
+  std::string err = resolve_data(data, source_given, &opt.source, &ds, &fe);
+  if (!err.empty()) return std::fprintf(stderr, "avc-model build: %s\n", err.c_str()), 2;
+  if (ds.entries.empty()) return std::fprintf(stderr, "avc-model build: no labelled vehicle in the --data directories\n"), 2;
+  opt.dataset_seed = ds.seed;
+  if (!data.dump_clouds.empty()) {
+    err = dump_clouds(ds, opt.source, data.dump_clouds);
+    if (!err.empty()) return std::fprintf(stderr, "avc-model build: --dump-clouds: %s\n", err.c_str()), 1;
   }
   SampleOptions so;
   so.source = opt.source;
   so.descriptors = default_descriptor_config();
   so.limit = limit;
-  std::fprintf(stderr, "avc-model build: %zu vehicles in %s (%s clouds, %s descriptors)\n",
-               limit ? std::min(limit, ds.entries.size()) : ds.entries.size(), data.c_str(),
+  std::fprintf(stderr, "avc-model build: %zu vehicles in %zu --data directories (%s clouds, %s descriptors)\n",
+               limit ? std::min(limit, ds.entries.size()) : ds.entries.size(), data.dirs.size(),
                opt.source == CloudSource::FrontEnd ? "front-end" : "PCD", features_path.c_str());
   std::vector<Sample> samples;
   const std::string key = cache_key(ds, opt.source, features_path.c_str(), so.descriptors, limit);
@@ -205,19 +207,22 @@ Key key_of(const PointXYZ& p) {
 }
 
 const char* kVerifyUsage =
-    "usage: avc-model verify --model FILE.avcm --data DIR [--source frontend|pcd] [--limit N] [--json FILE]\n"
+    "usage: avc-model verify --model FILE.avcm --data DIR [--data DIR...] [--speed S] [--source frontend|pcd]\n"
+    "                        [--limit N] [--json FILE]\n"
     "  Runs both feature paths (the core's avc::features and PCL 1.13) on every vehicle and reports\n"
     "  descriptor agreement and the fraction of vehicles classified the same by every head.\n";
 
 int verify(int argc, char** argv) {
   Args a{argc, argv};
-  std::string flag, model_path, data, json_path;
+  std::string flag, model_path, json_path, derr;
+  DataArgs data;
   CloudSource source = CloudSource::FrontEnd;
   bool source_given = false;
   std::size_t limit = 0;
   while (a.next(&flag)) {
-    if (flag == "--model") model_path = a.value(flag);
-    else if (flag == "--data") data = a.value(flag);
+    if (data_flag(flag, [&] { return std::string(a.value(flag)); }, &data, &derr)) {
+      if (!derr.empty()) return std::fprintf(stderr, "avc-model verify: %s\n", derr.c_str()), 2;
+    } else if (flag == "--model") model_path = a.value(flag);
     else if (flag == "--source") {
       if (!parse_source(a.value(flag), &source)) return std::fprintf(stderr, "avc-model: --source frontend|pcd\n"), 2;
       source_given = true;
@@ -226,21 +231,19 @@ int verify(int argc, char** argv) {
     else if (flag == "--help" || flag == "-h") return std::fputs(kVerifyUsage, stdout), 0;
     else return std::fprintf(stderr, "avc-model verify: unknown option %s\n%s", flag.c_str(), kVerifyUsage), 2;
   }
-  if (model_path.empty() || data.empty()) return std::fputs(kVerifyUsage, stderr), 2;
+  if (model_path.empty() || data.dirs.empty()) return std::fputs(kVerifyUsage, stderr), 2;
   ModelFile file(model::kMaxBlobBytes);
   char msg[512];
   if (file.load(model_path.c_str(), msg) != Status::Ok) return std::fprintf(stderr, "avc-model verify: %s\n", msg), 1;
   Dataset ds;
-  std::string err = read_dataset(data, &ds);
-  if (!err.empty()) return std::fprintf(stderr, "avc-model verify: %s\n", err.c_str()), 1;
-  if (!source_given) source = ds.sessions ? CloudSource::FrontEnd : CloudSource::Pcd;
+  cloud::FrontEndConfig fe;
+  std::string err = resolve_data(data, source_given, &source, &ds, &fe);
+  if (!err.empty()) return std::fprintf(stderr, "avc-model verify: %s\n", err.c_str()), 2;
   const features::DescriptorConfig desc = default_descriptor_config();
   if (ds.sessions && !ds.entries.empty()) {
-    cloud::FrontEndConfig fe;
-    err = front_end_config_for(ds.entries[0].path, &fe);
     model::ParamSet running;
     (void)bow::describe_front_end(desc, fe, &running);
-    if (err.empty() && model::check_params(file.view(), running, model_path.c_str(), msg) != Status::Ok) {
+    if (model::check_params(file.view(), running, model_path.c_str(), msg) != Status::Ok) {
       return std::fprintf(stderr, "avc-model verify: %s\n", msg), 1;
     }
   }
@@ -315,7 +318,7 @@ int verify(int argc, char** argv) {
                            {"vfh_max_abs", v_vfh}, {"same_word", v_same_word}, {"pcl", cls_p}, {"core", cls_c}});
   }
   const auto frac = [](std::size_t a_, std::size_t b) { return b ? static_cast<double>(a_) / static_cast<double>(b) : 0.0; };
-  std::printf("verify %s on %s: %zu vehicles (%zu skipped)\n", model_path.c_str(), data.c_str(), vehicles, failed);
+  std::printf("verify %s on %s: %zu vehicles (%zu skipped)\n", model_path.c_str(), data.dirs[0].c_str(), vehicles, failed);
   std::printf("  keypoints: PCL %zu, core %zu, same position %zu (%.4f of PCL's)\n", kp_pcl, kp_core, kp_matched,
               frac(kp_matched, kp_pcl));
   std::printf("  FPFH (matched keypoints): %.4f within 1e-3, %.4f within 1e-2 per bin, max |diff| %.3g\n",
@@ -335,7 +338,7 @@ int verify(int argc, char** argv) {
     if (same < 0.995) pass = false;
   }
   if (!json_path.empty()) {
-    nlohmann::json j = {{"model", model_path}, {"data", data}, {"vehicles", vehicles}, {"skipped", failed},
+    nlohmann::json j = {{"model", model_path}, {"data", data.dirs}, {"vehicles", vehicles}, {"skipped", failed},
                         {"keypoints_pcl", kp_pcl}, {"keypoints_core", kp_core}, {"keypoints_matched", kp_matched},
                         {"fpfh_within_1e-3", frac(fpfh_1e3, kp_matched)}, {"fpfh_within_1e-2", frac(fpfh_1e2, kp_matched)},
                         {"fpfh_max_abs", fpfh_max}, {"same_word", frac(same_word, kp_matched)},

@@ -6,12 +6,11 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "avc/cloud/speed_sources.hpp"
-#include "avc/cloud/vehicle_front_end.hpp"
+#include <sys/stat.h>
+
 #include "avc/features/pcd.hpp"
-#include "avc/lms200/stream_decoder.hpp"
-#include "avc/lms200/telegram.hpp"
-#include "avc/rec/formats.hpp"
+#include "hal/session.hpp"
+#include "session_labels.hpp"
 
 namespace avc::tools {
 namespace {
@@ -36,6 +35,16 @@ std::string trim(std::string s) {
   return s.substr(i);
 }
 
+bool is_file(const std::string& p) {
+  struct stat st {};
+  return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+}
+
+std::string read_index(const std::string& dir, Dataset* out);
+std::string read_pcd_labels(const std::string& dir, Dataset* out);
+std::string read_recorded_session(const std::string& dir, const DataOptions& opt, Dataset* out);
+std::string read_export_dir(const std::string& dir, Dataset* out);
+
 }  // namespace
 
 std::string read_file(const std::string& path, std::vector<std::uint8_t>* out) {
@@ -51,32 +60,54 @@ std::string read_file(const std::string& path, std::vector<std::uint8_t>* out) {
   return "";
 }
 
-std::string read_dataset(const std::string& dir, Dataset* out) {
+std::string read_dataset(const std::string& dir, const DataOptions& opt, Dataset* out) {
+  if (out->dir.empty()) out->dir = "speed=" + opt.speed;
+  out->dir += "\n" + dir;
+  if (is_file(dir + "/index.json")) return read_index(dir, out);
+  if (is_file(dir + "/serial.avcrec")) return read_recorded_session(dir, opt, out);
+  if (is_file(dir + "/vehicles.csv")) return read_export_dir(dir, out);
+  if (is_file(dir + "/labels.csv")) return read_pcd_labels(dir, out);
+  return dir + ": not a dataset: no index.json (simulator dataset), serial.avcrec (recorded session), "
+               "vehicles.csv (avcd --export-dir) or labels.csv (PCD clouds)";
+}
+
+std::string read_datasets(const std::vector<std::string>& dirs, const DataOptions& opt, Dataset* out) {
   *out = Dataset{};
-  out->dir = dir;
-  json index;
-  if (std::ifstream(dir + "/index.json")) {
-    const std::string err = read_json(dir + "/index.json", &index);
+  for (const std::string& d : dirs) {
+    const std::string err = read_dataset(d, opt, out);
     if (!err.empty()) return err;
-    out->sessions = true;
-    if (index.contains("seed") && index["seed"].is_number_integer()) out->seed = index["seed"].get<std::int64_t>();
-    if (!index.contains("vehicles") || !index["vehicles"].is_array()) return dir + "/index.json: no \"vehicles\" array";
-    for (const json& v : index["vehicles"]) {
-      DatasetEntry e;
-      e.is_session = true;
-      e.name = v.value("dir", std::string());
-      const std::string cls = v.value("class", std::string());
-      e.class_id = class_id(cls.c_str());
-      if (e.name.empty() || e.class_id < 0) {
-        return dir + "/index.json: vehicle " + v.dump() + " has no dir or an unknown class";
-      }
-      e.path = dir + "/" + e.name;
-      out->entries.push_back(e);
-    }
-    return "";
   }
+  return "";
+}
+
+namespace {
+
+std::string read_index(const std::string& dir, Dataset* out) {
+  json index;
+  const std::string err = read_json(dir + "/index.json", &index);
+  if (!err.empty()) return err;
+  out->sessions = true;
+  if (index.contains("seed") && index["seed"].is_number_integer()) out->seed = index["seed"].get<std::int64_t>();
+  if (!index.contains("vehicles") || !index["vehicles"].is_array()) return dir + "/index.json: no \"vehicles\" array";
+  for (const json& v : index["vehicles"]) {
+    DatasetEntry e;
+    e.is_session = true;
+    e.name = v.value("dir", std::string());
+    const std::string cls = v.value("class", std::string());
+    e.class_id = class_id(cls.c_str());
+    if (e.name.empty() || e.class_id < 0) {
+      return dir + "/index.json: vehicle " + v.dump() + " has no dir or an unknown class";
+    }
+    e.path = dir + "/" + e.name;
+    out->entries.push_back(e);
+  }
+  return "";
+}
+
+std::string read_pcd_labels(const std::string& dir, Dataset* out) {
   std::ifstream labels(dir + "/labels.csv");
-  if (!labels) return dir + ": neither index.json (simulator dataset) nor labels.csv (PCD clouds)";
+  if (!labels) return dir + "/labels.csv: cannot open";
+  out->pcd_only = true;
   std::string line;
   int n = 0;
   while (std::getline(labels, line)) {
@@ -97,120 +128,140 @@ std::string read_dataset(const std::string& dir, Dataset* out) {
   return "";
 }
 
-std::string front_end_config_for(const std::string& session_dir, cloud::FrontEndConfig* cfg) {
-  *cfg = cloud::FrontEndConfig{};
-  json scene;
-  const std::string err = read_json(session_dir + "/scene.json", &scene);
+std::string base_name(const std::string& dir) {
+  std::string d = dir;
+  while (d.size() > 1 && d.back() == '/') d.pop_back();
+  const auto slash = d.rfind('/');
+  return slash == std::string::npos ? d : d.substr(slash + 1);
+}
+
+std::string event_name(const std::string& dir, std::uint64_t id) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "event_%06llu", static_cast<unsigned long long>(id));
+  return base_name(dir) + "/" + buf;
+}
+
+std::string read_recorded_session(const std::string& dir, const DataOptions& opt, Dataset* out) {
+  const std::string labels_path = dir + "/labels.csv";
+  if (!is_file(labels_path)) return dir + ": a session directory without labels.csv (docs/formats.md)";
+  CaptureResult cap;
+  std::string err = capture_session(dir, opt.speed, &cap);
   if (!err.empty()) return err;
-  try {
-    if (scene.contains("scanner")) {
-      const json& s = scene["scanner"];
-      cfg->mount.height_m = s.value("height_m", cfg->mount.height_m);
-      cfg->mount.lateral_m = s.value("lateral_m", cfg->mount.lateral_m);
-      cfg->mount.roll_deg = s.value("roll_deg", cfg->mount.roll_deg);
-      cfg->mount.pitch_deg = s.value("pitch_deg", cfg->mount.pitch_deg);
-      cfg->mount.yaw_deg = s.value("yaw_deg", cfg->mount.yaw_deg);
-      cfg->layout.angle_deg = s.value("angle_deg", cfg->layout.angle_deg);
-      cfg->layout.resolution_cdeg = s.value("resolution_cdeg", cfg->layout.resolution_cdeg);
-      if (s.contains("range_calibration")) {
-        cfg->range.calibration.a = s["range_calibration"].value("a", cfg->range.calibration.a);
-        cfg->range.calibration.b_mm = s["range_calibration"].value("b_mm", cfg->range.calibration.b_mm);
-      }
+  std::vector<LabelRow> rows;
+  err = read_session_labels(labels_path, cap, &rows);
+  if (!err.empty()) return err;
+  const std::vector<int> row_of = match_labels(rows, cap.vehicles, opt.label_tolerance_s);
+  std::vector<bool> row_used(rows.size(), false);
+  std::size_t labelled = 0;
+  std::string unlabelled;
+  for (std::size_t i = 0; i < cap.vehicles.size(); ++i) {
+    CapturedVehicle& v = cap.vehicles[i];
+    char what[96];
+    std::snprintf(what, sizeof what, "event %llu (%.3f-%.3f s)", static_cast<unsigned long long>(v.event_id),
+                  v.t_start_s, v.t_end_s);
+    if (row_of[i] < 0) {
+      unlabelled += std::string("\n    ") + what;
+      continue;
     }
-    if (scene.contains("lane")) {
-      cfg->lane.width_m = scene["lane"].value("width_m", cfg->lane.width_m);
-      cfg->lane.near_edge_m = scene["lane"].value("near_edge_m", cfg->lane.near_edge_m);
-    }
-  } catch (const std::exception& e) {
-    return session_dir + "/scene.json: " + e.what();
+    const LabelRow& r = rows[static_cast<std::size_t>(row_of[i])];
+    row_used[static_cast<std::size_t>(row_of[i])] = true;
+    auto vc = std::make_shared<VehicleCloud>();
+    vc->points = std::move(v.points);
+    vc->measurements = v.measurements;
+    vc->has_measurements = true;
+    vc->vehicles_found = static_cast<std::uint32_t>(cap.vehicles.size());
+    DatasetEntry e;
+    e.name = event_name(dir, v.event_id);
+    e.path = dir;
+    e.class_id = r.class_id;
+    e.captured = std::move(vc);
+    out->entries.push_back(std::move(e));
+    ++labelled;
   }
-  if (const char* bad = cfg->validate()) return session_dir + "/scene.json: front-end config: " + bad;
+  std::string unmatched;
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    if (!row_used[r]) unmatched += "\n    " + labels_path + ":" + std::to_string(rows[r].line);
+  }
+  out->sessions = true;
+  const std::size_t n_unlabelled = cap.vehicles.size() - labelled, n_unmatched = rows.size() - labelled;
+  std::fprintf(stderr, "session %s: %zu vehicles found, %zu label rows: %zu matched, %zu unmatched label rows, "
+               "%zu unlabelled vehicles (not used)%s%s%s%s\n", dir.c_str(), cap.vehicles.size(), rows.size(), labelled,
+               n_unmatched, n_unlabelled, n_unmatched ? "\n  unmatched label rows:" : "", unmatched.c_str(),
+               n_unlabelled ? "\n  unlabelled vehicles:" : "", unlabelled.c_str());
   return "";
 }
 
+std::string read_export_dir(const std::string& dir, Dataset* out) {
+  const std::string path = dir + "/vehicles.csv";
+  std::ifstream f(path);
+  if (!f) return path + ": cannot open";
+  std::string line;
+  int n = 0;
+  std::size_t used = 0, skipped = 0;
+  while (std::getline(f, line)) {
+    ++n;
+    line = trim(line);
+    if (line.empty() || line[0] == '#') continue;
+    const std::string where = path + ":" + std::to_string(n) + ": ";
+    std::vector<std::string> fields;
+    for (std::size_t a = 0;;) {
+      const std::size_t b = line.find(',', a);
+      fields.push_back(trim(line.substr(a, b == std::string::npos ? std::string::npos : b - a)));
+      if (b == std::string::npos) break;
+      a = b + 1;
+    }
+    if (n == 1) {
+      if (line != "event_id,t_start_s,t_end_s,class,confidence,pcd,label")
+        return where + "expected the header 'event_id,t_start_s,t_end_s,class,confidence,pcd,label'";
+      continue;
+    }
+    if (fields.size() != 7) return where + "expected 7 fields, found " + std::to_string(fields.size());
+    if (fields[6].empty()) {
+      ++skipped;
+      continue;
+    }
+    DatasetEntry e;
+    e.class_id = class_id(fields[6].c_str());
+    if (e.class_id < 0) return where + "unknown class '" + fields[6] + "'";
+    if (fields[5].empty()) return where + "no pcd file";
+    e.name = base_name(dir) + "/" + fields[5];
+    e.path = dir + "/" + fields[5];
+    out->entries.push_back(std::move(e));
+    ++used;
+  }
+  out->pcd_only = true;
+  std::fprintf(stderr, "exported clouds %s: %zu labelled rows used, %zu rows without a label skipped\n", dir.c_str(),
+               used, skipped);
+  return "";
+}
+
+}  // namespace
+
 std::string front_end_vehicle(const std::string& session_dir, VehicleCloud* out) {
   *out = VehicleCloud{};
-  cloud::FrontEndConfig cfg;
-  std::string err = front_end_config_for(session_dir, &cfg);
+  hal::SessionPaths paths;
+  std::string err = hal::find_session(session_dir, &paths);
   if (!err.empty()) return err;
-  json truth;
-  err = read_json(session_dir + "/truth.json", &truth);
+  if (paths.truth.empty()) return session_dir + ": no truth.json";
+  hal::SessionTruth truth;
+  err = hal::load_truth(paths.truth, &truth);
   if (!err.empty()) return err;
-
-  // Truth speed profiles (ProfileSpeedSource); remember the (first) vehicle's window.
-  std::int64_t win0 = 0, win1 = 0;
-  std::size_t n_samples = 0, n_vehicles = 0;
-  for (const json& v : truth.value("vehicles", json::array())) {
-    n_samples += v["speed_profile"]["t_s"].size();
-    ++n_vehicles;
-  }
-  if (n_vehicles == 0) return session_dir + "/truth.json: no vehicles";
-  cloud::ProfileSpeedSource speeds(n_vehicles, n_samples + 1);
-  bool first = true;
-  try {
-    for (const json& v : truth["vehicles"]) {
-      const auto t_enter = std::llround(v["t_enter_s"].get<double>() * 1e9);
-      const auto t_exit = std::llround(v["t_exit_s"].get<double>() * 1e9);
-      const json& p = v["speed_profile"];
-      std::vector<speed::SpeedSample> samples;
-      for (std::size_t i = 0; i < p["t_s"].size(); ++i) {
-        samples.push_back({std::llround(p["t_s"][i].get<double>() * 1e9), p["speed_mps"][i].get<float>()});
-      }
-      if (speeds.add(t_enter, t_exit, samples) != Status::Ok) {
-        return session_dir + "/truth.json: unusable speed profile for vehicle " + v.value("id", json()).dump();
-      }
-      if (first) {
-        win0 = t_enter;
-        win1 = t_exit;
-        first = false;
-      }
-    }
-  } catch (const std::exception& e) {
-    return session_dir + "/truth.json: " + e.what();
-  }
-
-  std::vector<std::uint8_t> rec_bytes;
-  err = read_file(session_dir + "/serial.avcrec", &rec_bytes);
+  if (truth.vehicles.empty()) return paths.truth + ": no vehicles";
+  CaptureResult cap;
+  err = capture_session(session_dir, "truth", &cap);
   if (!err.empty()) return err;
-  rec::RecordingHeader rh;
-  if (rec::parse_recording_header(rec_bytes, &rh) != Status::Ok) return session_dir + "/serial.avcrec: bad recording header";
-
-  cloud::VehicleFrontEnd fe(cfg);
-  cloud::Vehicle v(cfg.capacity);
-  lms200::StreamDecoder dec(lms200::Direction::FromDevice);
-  lms200::Scan scan;
-  std::int64_t best_overlap = -1;
-  const auto take = [&](const cloud::Vehicle& veh) {
-    ++out->vehicles_found;
-    const std::int64_t a = std::max(win0, veh.t_start_ns), b = std::min(win1, veh.t_end_ns);
-    const std::int64_t overlap = b - a;
-    if (overlap > best_overlap) {
-      best_overlap = overlap;
-      out->points.assign(veh.points.begin(), veh.points.end());
-      out->measurements = veh.measurements;
-      out->has_measurements = true;
-    }
-  };
-  std::size_t pos = rec::kFileHeaderBytes;
-  std::int64_t t_ns = 0;
-  while (pos < rec_bytes.size()) {
-    rec::Chunk chunk;
-    std::size_t used = 0;
-    const Status s = rec::parse_chunk(std::span<const std::uint8_t>(rec_bytes).subspan(pos), &chunk, &used);
-    if (s == Status::NeedMoreData) break;  // truncated last record
-    if (s != Status::Ok) return session_dir + "/serial.avcrec: corrupt record at byte " + std::to_string(pos);
-    pos += used;
-    if (chunk.kind != rec::ChunkKind::DeviceToHost) continue;
-    t_ns = static_cast<std::int64_t>(chunk.t_ns);
-    dec.push(chunk.payload, [&](const lms200::Event& e) {
-      if (e.kind != lms200::EventKind::Telegram) return;
-      if (lms200::decode_scan(e.frame, &scan) != Status::Ok) return;
-      (void)fe.push_scan(scan, t_ns);
-      while (fe.pop_vehicle(speeds, &v) == Status::Ok) take(v);
-    });
+  // The emitted vehicle whose pass overlaps the (first) truth vehicle's window most.
+  const double win0 = truth.vehicles[0].t_enter_s, win1 = truth.vehicles[0].t_exit_s;
+  double best = -1e-9;  // a vehicle must overlap the window
+  for (CapturedVehicle& v : cap.vehicles) {
+    const double overlap = std::min(win1, v.t_end_s) - std::max(win0, v.t_start_s);
+    if (overlap <= best) continue;
+    best = overlap;
+    out->points = std::move(v.points);
+    out->measurements = v.measurements;
+    out->has_measurements = true;
   }
-  fe.flush();
-  while (fe.pop_vehicle(speeds, &v) == Status::Ok) take(v);
+  out->vehicles_found = static_cast<std::uint32_t>(cap.vehicles.size());
   if (out->vehicles_found == 0) return session_dir + ": the front end found no vehicle";
   return "";
 }

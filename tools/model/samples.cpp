@@ -65,8 +65,10 @@ model::ParamSet tool_front_end_params(const features::DescriptorConfig& desc) {
 
 std::string vehicle_cloud(const DatasetEntry& e, CloudSource source, VehicleCloud* vc, std::vector<float>* geometry) {
   std::string err;
-  if (source == CloudSource::FrontEnd) {
-    if (!e.is_session) return "the front-end source needs a simulator session directory";
+  if (e.captured) {
+    *vc = *e.captured;  // a recorded session's vehicle, as avcd emitted it
+  } else if (source == CloudSource::FrontEnd) {
+    if (!e.is_session) return "a PCD cloud has no front-end measurements (build PCD clouds with --source pcd)";
     err = front_end_vehicle(e.path, vc);
   } else {
     err = read_pcd_cloud(e.is_session ? e.path + "/cloud.pcd" : e.path, vc);

@@ -66,6 +66,23 @@ Status VehiclePipeline::init(const VehiclePipelineConfig& cfg, const model::Mode
   return Status::Ok;
 }
 
+Status VehiclePipeline::init_capture(const VehiclePipelineConfig& cfg, std::span<char> message) {
+  say(message, "");
+  front_end_.reset();
+  cfg_ = cfg;
+  if (const char* why = cfg.front_end.validate()) {
+    if (!message.empty()) std::snprintf(message.data(), message.size(), "front end: %s", why);
+    return Status::InvalidArgument;
+  }
+  classifier_.reset();
+  model_ = nullptr;
+  vehicle_ = cloud::Vehicle(cfg.front_end.capacity);
+  front_end_ = std::make_unique<cloud::VehicleFrontEnd>(cfg.front_end);
+  next_id_ = 1;
+  stats_ = {};
+  return Status::Ok;
+}
+
 Status VehiclePipeline::push_scan(const lms200::Scan& scan, std::int64_t t_ns) {
   ++stats_.scans;
   const Status s = front_end_->push_scan(scan, t_ns);
@@ -94,12 +111,16 @@ Status VehiclePipeline::next_event(speed::SpeedSource& source, Event* out) {
   out->n_scans = v.n_scans;
   out->n_points = static_cast<std::uint32_t>(v.points.size());
   out->truncated = v.diagnostics.truncated || v.diagnostics.points_dropped > 0;
-  out->head = model::to_string(head_);
-  out->model_id = model_->model_id();
+  out->head = model_ != nullptr ? model::to_string(head_) : "none";
+  out->model_id = model_ != nullptr ? model_->model_id() : "";
   if (v.speed_kind != speed::SpeedSourceKind::Camera && v.speed_kind != speed::SpeedSourceKind::Truth)
     ++stats_.speed_fallbacks;
   if (out->truncated) ++stats_.truncated;
   ++stats_.events;
+  if (model_ == nullptr) {  // capture mode: the registered vehicle is the product
+    out->class_id = kUnknownClass;
+    return Status::Ok;
+  }
 
   // Descriptors of the vehicle cloud, as the model compiler computes them (tools/model).
   const Status ds = descriptors_.compute(v.points.span());

@@ -70,7 +70,12 @@ class VehiclePipeline {
   /// values); Overflow (model beyond the classifier limits); or the classifier's status.
   Status init(const VehiclePipelineConfig& cfg, const model::ModelView& model, const char* model_name,
               std::span<char> message);
+  /// @brief Capture mode (model compiler, --export-dir before any model exists): the front end,
+  /// speed and registration only. next_event() then gives events with class unknown, head
+  /// "none" and no model id; descriptors are not computed. @return Ok or InvalidArgument.
+  Status init_capture(const VehiclePipelineConfig& cfg, std::span<char> message);
   bool ready() const { return front_end_ != nullptr; }
+  bool capture_only() const { return front_end_ != nullptr && model_ == nullptr; }
 
   /// One scan at t_ns (recording clock). @return the front end's status (Ok, or why it was
   /// skipped: Unsupported for a partial scan, Mismatch for a wrong value count).

@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "config.hpp"
+#include "export.hpp"
 #include "runtime.hpp"
 
 namespace {
@@ -26,7 +27,9 @@ void replay_usage(std::FILE* out) {
                "  --head HEAD         default, svm, vote, vfh (overrides model.head)\n"
                "  --gpio-log FILE|-   write every (fake) GPIO line change to FILE or stderr\n"
                "  --status-interval S status line period (s, default from the config; 0 off)\n"
-               "  --quiet             no events on stdout\n");
+               "  --quiet             no events on stdout\n"
+               "  --export-dir DIR    each event's vehicle cloud as DIR/event_<id>.pcd + DIR/vehicles.csv\n"
+               "  --capture           no model: front end, speed and registration only (class unknown)\n");
 }
 
 }  // namespace
@@ -34,7 +37,7 @@ void replay_usage(std::FILE* out) {
 int avcd_replay_main(int argc, char** argv) {
   avcd::RunMode mode;
   mode.replay = true;
-  std::string config_path, model, events, head, status;
+  std::string config_path, model, events, head, status, export_dir;
   bool have_events = false, quiet = false;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
@@ -69,6 +72,10 @@ int avcd_replay_main(int argc, char** argv) {
       if (!value(&status)) return 2;
     } else if (std::strcmp(a, "--quiet") == 0) {
       quiet = true;
+    } else if (std::strcmp(a, "--export-dir") == 0) {
+      if (!value(&export_dir)) return 2;
+    } else if (std::strcmp(a, "--capture") == 0) {
+      mode.capture = true;
     } else if (std::strcmp(a, "--help") == 0 || std::strcmp(a, "-h") == 0) {
       replay_usage(stdout);
       return 0;
@@ -111,5 +118,16 @@ int avcd_replay_main(int argc, char** argv) {
     return 2;
   }
   cfg.events.path = have_events ? events : std::string();  // replay: no log file unless asked
-  return avcd::run_pipeline(cfg, mode, nullptr, nullptr);
+  avcd::ExportSink exporter;
+  if (!export_dir.empty()) {
+    const std::string err = exporter.open(export_dir);
+    if (!err.empty()) return std::fprintf(stderr, "avcd replay: %s\n", err.c_str()), 2;
+    mode.sink = &exporter;
+  }
+  const int rc = avcd::run_pipeline(cfg, mode, nullptr, nullptr);
+  if (!export_dir.empty())
+    std::fprintf(stderr, "avcd: exported %llu vehicle clouds to %s (%llu failed)\n",
+                 static_cast<unsigned long long>(exporter.written()), export_dir.c_str(),
+                 static_cast<unsigned long long>(exporter.errors()));
+  return rc;
 }

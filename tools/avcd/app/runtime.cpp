@@ -35,7 +35,7 @@
 #include "hal/recording_decode.hpp"
 #include "hal/recording_file.hpp"
 #include "hal/serial_port.hpp"
-#include "json_lite.hpp"
+#include "hal/session.hpp"
 #include "model/model_file.hpp"
 #if AVCD_HAVE_VISION
 #include "avc/vision/speed_estimator.hpp"
@@ -621,6 +621,7 @@ void Processor::emit(avc::pipeline::Event& e) {
     std::fprintf(stderr, "avcd: event %" PRIu64 " NOT written to %s: %s\n", e.id, log_.path().c_str(),
                  log_.last_error());
   }
+  if (mode_.sink != nullptr) mode_.sink->on_vehicle(pipe_.last_vehicle(), e);  // after the log
   if (gpio_.gpio) {
     // Class code = class id + 1; 0 = unknown (still strobed: a vehicle passed).
     const std::uint32_t code = e.class_id >= 0 ? static_cast<std::uint32_t>(e.class_id + 1) : 0u;
@@ -740,82 +741,46 @@ bool parse_head(const std::string& name, avc::pipeline::VehiclePipelineConfig* p
 
 std::string load_truth(const std::string& path, avc::cloud::ProfileSpeedSource** out,
                        std::unique_ptr<avc::cloud::ProfileSpeedSource>* holder) {
-  json::Value truth;
-  std::string err;
-  if (!json::parse_file(path, &truth, &err)) return err;
-  const json::Value* vehicles = truth.find("vehicles");
-  if (!vehicles || !vehicles->is_array()) return path + ": no \"vehicles\" array";
-  std::size_t n_samples = 0;
-  for (const auto& v : vehicles->items) {
-    const json::Value* p = v.find("speed_profile");
-    const json::Value* t = p ? p->find("t_s") : nullptr;
-    if (t && t->is_array()) n_samples += t->items.size();
-  }
-  *holder = std::make_unique<avc::cloud::ProfileSpeedSource>(std::max<std::size_t>(vehicles->items.size(), 1), n_samples + 1);
-  for (const auto& v : vehicles->items) {
-    const json::Value* p = v.find("speed_profile");
-    const json::Value* t = p ? p->find("t_s") : nullptr;
-    const json::Value* s = p ? p->find("speed_mps") : nullptr;
-    if (!t || !s || !t->is_array() || !s->is_array() || t->items.size() != s->items.size())
-      return path + ": a vehicle without a usable speed_profile";
-    std::vector<avc::speed::SpeedSample> samples;
-    for (std::size_t i = 0; i < t->items.size(); ++i)
-      samples.push_back({std::llround(t->items[i].number * 1e9), static_cast<float>(s->items[i].number)});
-    const auto t_enter = std::llround(v.number_or("t_enter_s", 0.0) * 1e9);
-    const auto t_exit = std::llround(v.number_or("t_exit_s", 0.0) * 1e9);
-    if ((*holder)->add(t_enter, t_exit, samples) != Status::Ok)
-      return path + ": unusable speed profile for vehicle " + std::to_string(static_cast<long long>(v.number_or("id", -1)));
-  }
+  avc::hal::SessionTruth truth;
+  std::string err = avc::hal::load_truth(path, &truth);
+  if (!err.empty()) return err;
+  *holder = avc::hal::truth_speed_source(truth, path, &err);
   *out = holder->get();
-  return "";
-}
-
-bool file_exists(const std::string& p) {
-  struct stat st {};
-  return ::stat(p.c_str(), &st) == 0 && S_ISREG(st.st_mode);
+  return err;
 }
 
 }  // namespace
 
 std::string apply_scene_json(const std::string& scene_path, AvcdConfig* cfg) {
-  json::Value scene;
-  std::string err;
-  if (!json::parse_file(scene_path, &scene, &err)) return err;
-  if (const json::Value* s = scene.find("scanner")) {
-    auto& m = cfg->front_end.mount;
-    m.height_m = s->number_or("height_m", m.height_m);
-    m.lateral_m = s->number_or("lateral_m", m.lateral_m);
-    m.roll_deg = s->number_or("roll_deg", m.roll_deg);
-    m.pitch_deg = s->number_or("pitch_deg", m.pitch_deg);
-    m.yaw_deg = s->number_or("yaw_deg", m.yaw_deg);
-    cfg->driver.angle_deg = static_cast<std::uint16_t>(s->number_or("angle_deg", cfg->driver.angle_deg));
-    cfg->driver.resolution_cdeg = static_cast<std::uint16_t>(s->number_or("resolution_cdeg", cfg->driver.resolution_cdeg));
-    if (const json::Value* rc = s->find("range_calibration")) {
-      cfg->front_end.range.calibration.a = rc->number_or("a", cfg->front_end.range.calibration.a);
-      cfg->front_end.range.calibration.b_mm = rc->number_or("b_mm", cfg->front_end.range.calibration.b_mm);
-    }
-  }
-  if (const json::Value* l = scene.find("lane")) {
-    cfg->front_end.lane.width_m = static_cast<float>(l->number_or("width_m", cfg->front_end.lane.width_m));
-    cfg->front_end.lane.near_edge_m = static_cast<float>(l->number_or("near_edge_m", cfg->front_end.lane.near_edge_m));
-  }
-  if (const json::Value* c = scene.find("camera")) {
-    auto& k = cfg->camera;
-    k.width_px = static_cast<int>(c->number_or("width_px", k.width_px));
-    k.height_px = static_cast<int>(c->number_or("height_px", k.height_px));
-    k.fx_px = c->number_or("fx_px", k.fx_px);
-    k.fy_px = c->number_or("fy_px", k.fy_px);
-    k.cx_px = c->number_or("cx_px", k.cx_px);
-    k.cy_px = c->number_or("cy_px", k.cy_px);
-    k.yaw_deg = c->number_or("yaw_deg", k.yaw_deg);
-    k.pitch_deg = c->number_or("pitch_deg", k.pitch_deg);
-    k.roll_deg = c->number_or("roll_deg", k.roll_deg);
-    k.plane_y_m = c->number_or("plane_y_m", k.plane_y_m);
-    if (const json::Value* p = c->find("position_m"); p && p->is_array() && p->items.size() == 3)
-      for (std::size_t i = 0; i < 3; ++i) k.position_m[i] = p->items[i].number;
-  }
+  avc::hal::SessionScene sc;
+  const std::string err = avc::hal::load_scene(scene_path, &sc);
+  if (!err.empty()) return err;
+  avc::hal::apply_scene(sc, &cfg->front_end);
+  // The driver's layout is the one finalize_config hands to the front end.
+  if (sc.angle_deg) cfg->driver.angle_deg = static_cast<std::uint16_t>(*sc.angle_deg);
+  if (sc.resolution_cdeg) cfg->driver.resolution_cdeg = static_cast<std::uint16_t>(*sc.resolution_cdeg);
+  auto& k = cfg->camera;
+  if (sc.cam_width_px) k.width_px = static_cast<int>(*sc.cam_width_px);
+  if (sc.cam_height_px) k.height_px = static_cast<int>(*sc.cam_height_px);
+  k.fx_px = sc.cam_fx_px.value_or(k.fx_px);
+  k.fy_px = sc.cam_fy_px.value_or(k.fy_px);
+  k.cx_px = sc.cam_cx_px.value_or(k.cx_px);
+  k.cy_px = sc.cam_cy_px.value_or(k.cy_px);
+  k.yaw_deg = sc.cam_yaw_deg.value_or(k.yaw_deg);
+  k.pitch_deg = sc.cam_pitch_deg.value_or(k.pitch_deg);
+  k.roll_deg = sc.cam_roll_deg.value_or(k.roll_deg);
+  k.plane_y_m = sc.cam_plane_y_m.value_or(k.plane_y_m);
+  if (sc.cam_position_m)
+    for (std::size_t i = 0; i < 3; ++i) k.position_m[i] = (*sc.cam_position_m)[i];
   finalize_config(cfg);
   return "";
+}
+
+std::string replay_config(const std::string& session_dir, AvcdConfig* cfg) {
+  avc::hal::SessionPaths paths;
+  const std::string err = avc::hal::find_session(session_dir, &paths);
+  if (!err.empty()) return err;
+  return paths.scene.empty() ? "" : apply_scene_json(paths.scene, cfg);
 }
 
 int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks* hooks, RunResult* result) {
@@ -830,33 +795,31 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
   // Stop signals are taken by the main thread only (sigtimedwait); block them before any thread.
   block_stop_signals();
   AvcdConfig cfg = cfg_in;
-  const std::string session = mode.session_dir;
+  avc::hal::SessionPaths session;
   avc::hal::RecordingReader reader;
   if (mode.replay) {
-    const std::string scene = session + "/scene.json";
-    if (file_exists(scene)) {
-      const std::string err = apply_scene_json(scene, &cfg);
-      if (!err.empty()) return refuse(2, "replay: " + err);
-    }
-    const std::string rec = session + "/serial.avcrec";
-    const Status s = reader.open(rec);
-    if (s != Status::Ok) return refuse(2, std::string("replay: ") + reader.last_error());
+    std::string err = avc::hal::find_session(mode.session_dir, &session);
+    if (err.empty() && !session.scene.empty()) err = apply_scene_json(session.scene, &cfg);
+    if (err.empty()) err = avc::hal::open_recording(session, &reader);
+    if (!err.empty()) return refuse(2, "replay: " + err);
   }
 
-  // The model: corrupt, truncated or built for another front end -> refuse to start.
+  // The model: corrupt, truncated or built for another front end -> refuse to start. (Capture
+  // mode runs without one.)
   struct stat mst {};
-  if (::stat(cfg.model.path.c_str(), &mst) != 0)
+  if (!mode.capture && ::stat(cfg.model.path.c_str(), &mst) != 0)
     return refuse(2, "model '" + cfg.model.path + "': " + std::strerror(errno) + " (refusing to start)");
-  avc::tools::ModelFile model(static_cast<std::size_t>(mst.st_size) + 64);
+  avc::tools::ModelFile model(mode.capture ? 64 : static_cast<std::size_t>(mst.st_size) + 64);
   std::array<char, 512> msg{};
-  if (model.load(cfg.model.path.c_str(), msg) != Status::Ok) return refuse(2, std::string(msg.data()) + " (refusing to start)");
+  if (!mode.capture && model.load(cfg.model.path.c_str(), msg) != Status::Ok)
+    return refuse(2, std::string(msg.data()) + " (refusing to start)");
   avc::pipeline::VehiclePipelineConfig pc;
   pc.front_end = cfg.front_end;
   pc.features = cfg.features;
   if (!parse_head(cfg.model.head, &pc)) return refuse(2, "model.head: unknown head '" + cfg.model.head + "'");
   auto pipeline = std::make_unique<avc::pipeline::VehiclePipeline>();
-  if (pipeline->init(pc, model.view(), model.path(), msg) != Status::Ok)
-    return refuse(2, std::string(msg.data()) + " (refusing to start)");
+  const Status ps = mode.capture ? pipeline->init_capture(pc, msg) : pipeline->init(pc, model.view(), model.path(), msg);
+  if (ps != Status::Ok) return refuse(2, std::string(msg.data()) + " (refusing to start)");
 
   // Speed: the camera's tracks (with its fallbacks), or truth / configured speeds in replay.
   std::unique_ptr<avc::speed::CameraSpeedSource> cam_source;
@@ -866,7 +829,8 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
   avc::speed::SpeedSource* source = nullptr;
   bool want_camera = cfg.camera.enabled;
   if (mode.replay && mode.speed == "truth") {
-    const std::string err = load_truth(session + "/truth.json", &truth, &truth_holder);
+    if (session.truth.empty()) return refuse(2, "replay --speed truth: " + session.dir + ": no truth.json");
+    const std::string err = load_truth(session.truth, &truth, &truth_holder);
     if (!err.empty()) return refuse(2, "replay --speed truth: " + err);
     source = truth;
     want_camera = false;
@@ -880,8 +844,8 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
     cam_source = std::make_unique<avc::speed::CameraSpeedSource>(sc);
     source = cam_source.get();
   }
-  if (mode.replay && want_camera && !file_exists(session + "/frames.avcf")) {
-    log_line("replay: %s/frames.avcf not found: no camera, speed fallback for every vehicle", session.c_str());
+  if (mode.replay && want_camera && session.frames.empty()) {
+    log_line("replay: %s/frames.avcf not found: no camera, speed fallback for every vehicle", session.dir.c_str());
     want_camera = false;
   }
 #if !AVCD_HAVE_VISION
@@ -946,7 +910,7 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
                                                       cfg.camera.pitch_deg, cfg.camera.roll_deg, cfg.camera.plane_y_m);
     if (mode.replay) {
       // The frame size is the file's: open it once here to learn it and to refuse a bad file.
-      auto probe = avc::hal::make_replay_camera((session + "/frames.avcf").c_str(), {});
+      auto probe = avc::hal::make_replay_camera(session.frames.c_str(), {});
       if (probe->configure(0, 0, avc::hal::PixelFormat::Gray8) != Status::Ok)
         return refuse(2, std::string("replay: ") + probe->last_error());
       cs.vision.frame_width = probe->width();
@@ -979,7 +943,7 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
     avc::hal::ReplayCameraOptions ro;
     ro.realtime = mode.realtime;
     ro.clock_zero_ns = sh.t0_mono_ns;
-    cs.camera = avc::hal::make_replay_camera((session + "/frames.avcf").c_str(), ro);
+    cs.camera = avc::hal::make_replay_camera(session.frames.c_str(), ro);
   }
   if (want_camera && !mode.replay) {
     avc::hal::V4l2Options vo;
@@ -1004,8 +968,9 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
 #endif
   std::thread proc_t([&] { proc.run(); });
   notify.send("READY=1");
-  if (!mode.replay) log_line("running: serial %s, model %s (%s), events %s", cfg.serial_port.c_str(),
-                             model.view().model_id(), model.path(), lo.path.c_str());
+  if (!mode.replay)
+    log_line("running: serial %s, model %s (%s), events %s", cfg.serial_port.c_str(),
+             mode.capture ? "none (capture)" : model.view().model_id(), mode.capture ? "-" : model.path(), lo.path.c_str());
 
   // Main thread: signals, status line, watchdog.
   const std::int64_t status_ns = static_cast<std::int64_t>(cfg.status.interval_s * 1e9);

@@ -22,6 +22,7 @@
 
 #include "config.hpp"
 #include "status.hpp"
+#include "vehicle_sink.hpp"
 
 namespace avcd {
 
@@ -32,6 +33,12 @@ struct RunMode {
   std::string speed = "camera";  ///< replay: camera (frames.avcf), truth (truth.json), config
   std::string gpio_log;          ///< "" none; "-" stderr; else a file: every GPIO line change
   bool print_summary = true;     ///< final status line on stderr
+  /// No model: front end + speed + registration only; events have class unknown, head "none"
+  /// (VehiclePipeline::init_capture). The model compiler captures training clouds this way.
+  bool capture = false;
+  /// Called on the processing thread after each event is logged (--export-dir, training). It
+  /// may allocate: the allocation-free steady state holds only without a sink.
+  VehicleSink* sink = nullptr;
 };
 
 /// Test hooks: per-thread heap allocation counting after warm-up (tests/avcd links
@@ -58,6 +65,10 @@ struct RunResult {
 /// @return the exit code: 0 clean stop / end; 1 runtime failure (event log, GPIO, devices);
 /// 2 refused at start (model corrupt or mismatched, bad session, bad backend).
 int run_pipeline(const AvcdConfig& cfg, const RunMode& mode, const AllocHooks* hooks, RunResult* result);
+
+/// Replay: `cfg` with the session's scene.json applied (see apply_scene_json), as run_pipeline
+/// runs it; the model compiler binds its models to the same configuration. @return "" or why not.
+std::string replay_config(const std::string& session_dir, AvcdConfig* cfg);
 
 /// Replay: copies the scanner mount, range calibration, lane and camera calibration of a
 /// session's scene.json into `cfg` (the session says how it was recorded). @return "" or why not.

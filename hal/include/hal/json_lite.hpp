@@ -1,5 +1,6 @@
-// A small JSON reader for avcd's start-up inputs (a session's scene.json and truth.json).
-// avcd must not use nlohmann-json (docs/architecture.md), and needs only a DOM of numbers,
+// A small JSON reader for a session's scene.json and truth.json (hal/session.hpp, shared by
+// avcd and the host tools). avcd must not use nlohmann-json (docs/architecture.md), and needs
+// only a DOM of numbers,
 // strings, booleans, arrays and objects. RFC 8259 syntax; \uXXXX escapes become UTF-8. Not on
 // any per-scan path (it allocates freely).
 #pragma once
@@ -8,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-namespace avcd::json {
+namespace avc::hal::json {
 
 class Value {
  public:
@@ -36,4 +37,4 @@ bool parse(std::string_view text, Value* out, std::string* error);
 /// Reads and parses a file; the error names the file.
 bool parse_file(const std::string& path, Value* out, std::string* error);
 
-}  // namespace avcd::json
+}  // namespace avc::hal::json

@@ -1,11 +1,11 @@
-#include "json_lite.hpp"
+#include "hal/json_lite.hpp"
 
 #include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
-namespace avcd::json {
+namespace avc::hal::json {
 namespace {
 
 class Parser {
@@ -262,4 +262,4 @@ bool parse_file(const std::string& path, Value* out, std::string* error) {
   return true;
 }
 
-}  // namespace avcd::json
+}  // namespace avc::hal::json

@@ -1,0 +1,70 @@
+#include "export.hpp"
+
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "avc/features/pcd.hpp"
+
+namespace avcd {
+namespace {
+
+const char* class_name(int class_id) {
+  return class_id >= 0 && class_id < avc::kNumClasses ? avc::kClassNames[class_id] : "unknown";
+}
+
+}  // namespace
+
+ExportSink::~ExportSink() { close(); }
+
+std::string ExportSink::open(const std::string& dir) {
+  close();
+  dir_ = dir;
+  if (::mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) return "--export-dir " + dir + ": " + std::strerror(errno);
+  const std::string csv = dir + "/vehicles.csv";
+  csv_ = std::fopen(csv.c_str(), "w");
+  if (csv_ == nullptr) return "--export-dir: " + csv + ": " + std::strerror(errno);
+  if (std::fputs("event_id,t_start_s,t_end_s,class,confidence,pcd,label\n", csv_) < 0 || std::fflush(csv_) != 0)
+    return "--export-dir: " + csv + ": write failed";
+  return "";
+}
+
+void ExportSink::on_vehicle(const avc::cloud::Vehicle& v, const avc::pipeline::Event& e) {
+  if (csv_ == nullptr) return;
+  char name[48];
+  std::snprintf(name, sizeof name, "event_%06llu.pcd", static_cast<unsigned long long>(e.id));
+  const std::string path = dir_ + "/" + name;
+  avc::pcd::PcdCloud cloud;
+  cloud.points.assign(v.points.begin(), v.points.end());
+  cloud.width = static_cast<std::uint32_t>(cloud.points.size());
+  cloud.height = 1;
+  std::string err;
+  bool ok = avc::pcd::write_pcd(cloud, avc::pcd::DataFormat::kBinary, bytes_, &err) == avc::Status::Ok;
+  if (ok) {
+    std::FILE* f = std::fopen(path.c_str(), "wb");
+    ok = f != nullptr && std::fwrite(bytes_.data(), 1, bytes_.size(), f) == bytes_.size();
+    if (f != nullptr && std::fclose(f) != 0) ok = false;
+    if (!ok) err = std::strerror(errno);
+  }
+  if (ok) {
+    ok = std::fprintf(csv_, "%llu,%.6f,%.6f,%s,%.4f,%s,\n", static_cast<unsigned long long>(e.id), e.t_start_s,
+                      e.t_end_s, class_name(e.class_id), static_cast<double>(e.confidence), name) > 0 &&
+         std::fflush(csv_) == 0;
+    if (!ok) err = "vehicles.csv: write failed";
+  }
+  if (ok) {
+    ++written_;
+  } else {
+    ++errors_;
+    std::fprintf(stderr, "avcd: export of event %llu to %s failed: %s\n", static_cast<unsigned long long>(e.id),
+                 path.c_str(), err.c_str());
+  }
+}
+
+void ExportSink::close() {
+  if (csv_ != nullptr) std::fclose(csv_);
+  csv_ = nullptr;
+}
+
+}  // namespace avcd
