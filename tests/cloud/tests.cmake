@@ -10,7 +10,7 @@ if(NOT CMAKE_CROSSCOMPILING)
   # The `avc-features cloud` subcommand (tools/features/cmd_cloud.cpp) in a stand-alone driver,
   # and its end-to-end test on a session directory made from synthetic scans.
   add_executable(avc-features-cloud-dev cloud/cloud_tool_main.cpp ${PROJECT_SOURCE_DIR}/tools/features/cmd_cloud.cpp)
-  target_link_libraries(avc-features-cloud-dev PRIVATE avc::cloud avc::pcd avc::hal_recording)
+  target_link_libraries(avc-features-cloud-dev PRIVATE avc::cloud avc::pcd avc::hal_recording avc::hal_session)
   avc_set_target_defaults(avc-features-cloud-dev)
   avc_add_test(cloud_tool_test SOURCES cloud/tool_test.cpp DEPS avc::cloud avc::pcd avc::rec LABELS cloud)
   add_dependencies(cloud_tool_test avc-features-cloud-dev)

@@ -146,7 +146,7 @@ TEST(CloudTool, ListsAndExportsVehicles) {
   EXPECT_EQ(run(dir.string() + " --vehicle 7 --out /dev/null 2>&1", &out), 1);
   EXPECT_NE(out.find("only 3 vehicles"), std::string::npos) << out;
   EXPECT_EQ(run((dir / "missing").string() + " --list 2>&1", &out), 1);
-  EXPECT_NE(out.find("scene.json: cannot open"), std::string::npos) << out;
+  EXPECT_NE(out.find("missing: no serial.avcrec"), std::string::npos) << out;  // hal/session.hpp
   EXPECT_EQ(run(dir.string() + " --vehicle 0 --out x.pcd --speed fast 2>&1", &out), 2);
   EXPECT_NE(out.find("--speed 'fast'"), std::string::npos) << out;
   EXPECT_EQ(run(dir.string() + " --vehicle 2>&1", &out), 2);

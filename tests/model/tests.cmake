@@ -11,3 +11,10 @@ if(AVC_WITH_PCL AND NOT CMAKE_CROSSCOMPILING AND TARGET avc-model AND TARGET avc
   add_test(NAME model_compiler_test COMMAND ${CMAKE_CURRENT_LIST_DIR}/compiler_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
   set_tests_properties(model_compiler_test PROPERTIES TIMEOUT 900 LABELS "model;host;pcl")
 endif()
+# Training from a recorded session directory + labels.csv through avcd's own pipeline: builds,
+# label matching (t_start_s and t_unix_s), bad labels, training clouds = avcd replay --export-dir.
+if(NOT CMAKE_CROSSCOMPILING AND TARGET avc-model AND TARGET avc-eval AND TARGET avc-sim AND TARGET avcd)
+  add_test(NAME model_session_training_test
+           COMMAND ${CMAKE_CURRENT_LIST_DIR}/session_training_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+  set_tests_properties(model_session_training_test PROPERTIES TIMEOUT 300 LABELS "model;host;pcl")
+endif()

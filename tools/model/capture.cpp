@@ -29,8 +29,7 @@ class Collector final : public avcd::VehicleSink {
   std::vector<CapturedVehicle>* out_;
 };
 
-/// The header's wall-clock zero and the time of the last record.
-std::string recording_times(const hal::SessionPaths& paths, CaptureResult* out) {
+std::string read_times(const hal::SessionPaths& paths, CaptureResult* out) {
   hal::RecordingReader reader;
   std::string err = hal::open_recording(paths, &reader);
   if (!err.empty()) return err;
@@ -42,6 +41,12 @@ std::string recording_times(const hal::SessionPaths& paths, CaptureResult* out) 
 }
 
 }  // namespace
+
+std::string recording_times(const std::string& session_dir, CaptureResult* out) {
+  hal::SessionPaths paths;
+  const std::string err = hal::find_session(session_dir, &paths);
+  return err.empty() ? read_times(paths, out) : err;
+}
 
 std::string front_end_config_for(const std::string& session_dir, cloud::FrontEndConfig* cfg) {
   avcd::AvcdConfig ac;
@@ -55,7 +60,7 @@ std::string capture_session(const std::string& session_dir, const std::string& s
   *out = CaptureResult{};
   hal::SessionPaths paths;
   std::string err = hal::find_session(session_dir, &paths);
-  if (err.empty()) err = recording_times(paths, out);
+  if (err.empty()) err = read_times(paths, out);
   if (err.empty()) err = front_end_config_for(session_dir, &out->front_end);
   if (!err.empty()) return err;
   avcd::AvcdConfig cfg;  // avcd's defaults; run_pipeline applies scene.json itself

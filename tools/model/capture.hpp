@@ -34,6 +34,9 @@ struct CaptureResult {
 /// @return "" or the error (naming the session).
 std::string capture_session(const std::string& session_dir, const std::string& speed, CaptureResult* out);
 
+/// The recording's header wall-clock zero and last record time only (out->vehicles left empty).
+std::string recording_times(const std::string& session_dir, CaptureResult* out);
+
 /// The front-end configuration avcd runs for a session (its defaults with scene.json applied).
 std::string front_end_config_for(const std::string& session_dir, cloud::FrontEndConfig* cfg);
 

@@ -144,11 +144,12 @@ std::string event_name(const std::string& dir, std::uint64_t id) {
 std::string read_recorded_session(const std::string& dir, const DataOptions& opt, Dataset* out) {
   const std::string labels_path = dir + "/labels.csv";
   if (!is_file(labels_path)) return dir + ": a session directory without labels.csv (docs/formats.md)";
+  // The labels are checked against the recording before it is replayed.
   CaptureResult cap;
-  std::string err = capture_session(dir, opt.speed, &cap);
-  if (!err.empty()) return err;
+  std::string err = recording_times(dir, &cap);
   std::vector<LabelRow> rows;
-  err = read_session_labels(labels_path, cap, &rows);
+  if (err.empty()) err = read_session_labels(labels_path, cap, &rows);
+  if (err.empty()) err = capture_session(dir, opt.speed, &cap);
   if (!err.empty()) return err;
   const std::vector<int> row_of = match_labels(rows, cap.vehicles, opt.label_tolerance_s);
   std::vector<bool> row_used(rows.size(), false);
