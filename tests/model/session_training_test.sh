@@ -7,8 +7,9 @@
 #   unlabelled);
 #   t_unix_s labels (header t0_unix_ns patched in) match the same vehicles as t_start_s labels;
 #   the clouds training uses (--dump-clouds) are byte-identical to avcd replay --export-dir's;
-#   --export-dir: one PCD and one vehicles.csv row per event, rows as in the event log; the
-#   filled-in vehicles.csv trains (empty labels skipped and counted);
+#   --export-dir: one PCD and one vehicles.csv row per event, rows as in the event log; a write
+#   error is logged and counted and costs no event; the filled-in vehicles.csv trains (empty
+#   labels skipped and counted);
 #   each bad-label case: exit 2, an error naming labels.csv:LINE, no output file;
 #   avc-eval --data SESSION writes report.json.
 #   tests/model/session_training_test.sh BIN_DIR
@@ -100,6 +101,16 @@ assert same > 0
 print(f"session_training_test: {len(events)} events, {len(rows)} rows, {len(pcds)} PCDs; "
       f"{same} training clouds byte-identical to avcd replay's export")
 PY
+
+# An export write error (event 2's PCD path is a directory) is logged and counted; avcd goes on.
+mkdir -p "$tmp/export_err/event_000002.pcd"
+"$bin/avcd" replay "$s" --capture --speed truth --events "$tmp/events_err.jsonl" --export-dir "$tmp/export_err" \
+  --quiet --status-interval 0 2> "$tmp/replay_err.err" || { cat "$tmp/replay_err.err"; fail "avcd stopped on an export error"; }
+grep -q "export of event 2 to .* failed" "$tmp/replay_err.err" || { cat "$tmp/replay_err.err"; fail "export error not logged"; }
+grep -q "(1 failed)" "$tmp/replay_err.err" || fail "export error not counted"
+[ "$(wc -l < "$tmp/events_err.jsonl")" -eq "$(wc -l < "$tmp/events.jsonl")" ] || fail "an export error cost an event"
+[ "$(($(wc -l < "$tmp/export_err/vehicles.csv") - 1))" -eq "$(($(wc -l < "$tmp/events.jsonl") - 1))" ] ||
+  fail "vehicles.csv: expected a row per exported event (all but the failed one)"
 
 # --- training on the exported clouds once labelled (the last row left empty) ------------------
 $py - "$tmp/export/vehicles.csv" "$s/truth.json" <<'PY'

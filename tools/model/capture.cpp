@@ -1,5 +1,10 @@
 #include "capture.hpp"
 
+#include <pthread.h>
+
+#include <csignal>
+#include <cstring>
+
 #include "config.hpp"
 #include "hal/recording_file.hpp"
 #include "hal/session.hpp"
@@ -77,7 +82,14 @@ std::string capture_session(const std::string& session_dir, const std::string& s
   Collector collector(&out->vehicles);
   mode.sink = &collector;
   avcd::RunResult res;
-  if (avcd::run_pipeline(cfg, mode, nullptr, &res) != 0) return session_dir + ": replay failed: " + res.error;
+  // run_pipeline blocks the stop signals for its main thread's sigtimedwait; the tool restores
+  // its mask afterwards, and a stop signal during the replay ends the tool (no partial session).
+  sigset_t mask;
+  pthread_sigmask(SIG_SETMASK, nullptr, &mask);
+  const int rc = avcd::run_pipeline(cfg, mode, nullptr, &res);
+  pthread_sigmask(SIG_SETMASK, &mask, nullptr);
+  if (res.stop_signal != 0) return session_dir + ": interrupted (" + strsignal(res.stop_signal) + ")";
+  if (rc != 0) return session_dir + ": replay failed: " + res.error;
   return "";
 }
 

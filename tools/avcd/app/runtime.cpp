@@ -1016,6 +1016,7 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
   log.close();
 
   res.counters = snapshot(sh.counters);
+  res.stop_signal = stop_sig;
   if (mode.print_summary) {
     format_status_line(res.counters, static_cast<double>(monotonic_ns() - sh.t0_mono_ns) * 1e-9, line, sizeof line);
     std::fprintf(stderr, "%s (final)\n", line);

@@ -58,6 +58,7 @@ struct RunResult {
   std::uint64_t frames_measured = 0;               ///< frames counted in allocs_camera
   std::uint64_t events_measured = 0;               ///< events counted in allocs_processing
   std::uint64_t scans_measured = 0;                ///< scans counted in allocs_serial
+  int stop_signal = 0;                             ///< the stop signal that ended the run (0 none)
   std::string error;                               ///< why it failed (also on stderr)
 };
 
