@@ -10,6 +10,7 @@
 #   --export-dir: one PCD and one vehicles.csv row per event, rows as in the event log; a write
 #   error is logged and counted and costs no event; the filled-in vehicles.csv trains (empty
 #   labels skipped and counted);
+#   several --data (session + simulator dataset; session + exported clouds with --source pcd);
 #   each bad-label case: exit 2, an error naming labels.csv:LINE, no output file;
 #   avc-eval --data SESSION writes report.json.
 #   tests/model/session_training_test.sh BIN_DIR
@@ -130,6 +131,22 @@ PY
   { cat "$tmp/build_export.out"; fail "build on the labelled export directory"; }
 grep -q "rows used, 1 rows without a label skipped" "$tmp/build_export.out" ||
   { cat "$tmp/build_export.out"; fail "the empty label was not skipped and counted"; }
+
+# --- several --data: a recorded session with a simulator dataset (front-end clouds), and with
+# the exported clouds (PCD clouds: only with --source pcd) -------------------------------------
+"$bin/avc-sim" dataset --per-class 1 --seed 5 --classes bike,sedan --out "$tmp/dataset" --quiet
+"$bin/avc-model" build --data "$s" --data "$tmp/dataset" --speed truth "${opts[@]}" -o "$tmp/mixed.avcm" \
+  > "$tmp/build_mixed.out" 2>&1 || { cat "$tmp/build_mixed.out"; fail "build on a session + a simulator dataset"; }
+grep -q "7 training vehicles" "$tmp/build_mixed.out" || { cat "$tmp/build_mixed.out"; fail "session + dataset: expected 5 + 2 vehicles"; }
+set +e
+"$bin/avc-model" build --data "$s" --data "$tmp/export" "${opts[@]}" -o "$tmp/refused.avcm" > "$tmp/build_refused.out" 2>&1
+rc=$?
+set -e
+[ "$rc" -eq 2 ] && grep -q "use --source pcd" "$tmp/build_refused.out" && [ ! -e "$tmp/refused.avcm" ] ||
+  { cat "$tmp/build_refused.out"; fail "front-end session + PCD clouds without --source pcd: expected exit 2"; }
+"$bin/avc-model" build --data "$s" --data "$tmp/export" --source pcd --speed truth "${opts[@]}" -o "$tmp/pcd.avcm" \
+  > "$tmp/build_pcd.out" 2>&1 || { cat "$tmp/build_pcd.out"; fail "build --source pcd on a session + exported clouds"; }
+grep -q "10 training vehicles" "$tmp/build_pcd.out" || { cat "$tmp/build_pcd.out"; fail "session + export: expected 5 + 5 vehicles"; }
 
 # --- bad labels: exit 2, file:line and the cause, no output file -------------------------------
 bad() {  # bad NAME EXPECTED_REGEX  (labels.csv from stdin)
