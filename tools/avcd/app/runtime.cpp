@@ -980,7 +980,7 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
   char line[512];
   int stop_sig = 0;
   while (!sh.processing_done.load(std::memory_order_acquire)) {
-    const int sig = wait_stop_signal(100);
+    const int sig = wait_stop_signal(mode.replay && !mode.realtime ? 5 : 100);  // a replay ends promptly
     if (sig != 0 && stop_sig == 0) {
       stop_sig = sig;
       log_line("%s: stopping (draining queues, syncing the event log)", strsignal(sig));
