@@ -48,3 +48,20 @@ if(TARGET avcd)
                    ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${CMAKE_SYSTEM_PROCESSOR})
   set_tests_properties(avcd_package_test PROPERTIES TIMEOUT 120 LABELS package)
 endif()
+
+# [record]: the session recorder alone (rotation, disk bound, full queues, errors, frames).
+avc_add_test(avcd_recorder_test
+  SOURCES avcd/session_recorder_test.cpp
+  DEPS avcd_app
+  TIMEOUT 120)
+# [record] end to end: avcd run live against the emulator, the session replayed by avcd replay.
+if(NOT CMAKE_CROSSCOMPILING AND TARGET avc-sim)
+  avc_add_test(avcd_record_e2e_test
+    SOURCES avcd/record_e2e_test.cpp
+    DEPS avcd_app avc::model avc::bow
+    LABELS e2e pty
+    TIMEOUT 300)
+  target_include_directories(avcd_record_e2e_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/avcd)
+  add_dependencies(avcd_record_e2e_test avc-sim avcd)
+  set_tests_properties(avcd_record_e2e_test PROPERTIES PROCESSORS 2 RESOURCE_LOCK lms200_pty)
+endif()

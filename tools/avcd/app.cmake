@@ -17,6 +17,7 @@ add_library(avcd_app STATIC
   ${_avcd_app_dir}/config.cpp
   ${_avcd_app_dir}/json_lite.cpp
   ${_avcd_app_dir}/runtime.cpp
+  ${_avcd_app_dir}/session_recorder.cpp
   ${_avcd_app_dir}/run.cpp
   ${_avcd_app_dir}/replay.cpp
   ${_avcd_app_dir}/info.cpp)

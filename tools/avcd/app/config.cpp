@@ -188,6 +188,21 @@ ConfigKey key_string(std::string sec, std::string name, std::string doc, std::st
   return k;
 }
 
+/// A path that may be empty (empty = the feature is off).
+ConfigKey key_optional_path(std::string sec, std::string name, std::string doc, std::string& f) {
+  ConfigKey k = key_string(std::move(sec), std::move(name), std::move(doc), f);
+  auto set = k.set;
+  k.set = [&f, set](std::string_view v) -> std::string {
+    v = trim(v);
+    if (v.empty() || v == "\"\"") {
+      f.clear();
+      return "";
+    }
+    return set(v);
+  };
+  return k;
+}
+
 ConfigKey key_enum(std::string sec, std::string name, std::string doc, std::string& f,
                    std::vector<std::string> choices) {
   ConfigKey k{std::move(sec), std::move(name), "", std::move(doc), {}, {}};
@@ -326,7 +341,8 @@ ConfigKey key_named(std::string sec, std::string name, std::string doc, T& f,
 }
 
 const char* const kSections[] = {"serial", "scanner", "lane",   "front_end", "features", "model",
-                                 "camera", "speed",   "gpio",   "events",    "status",   "queues"};
+                                 "camera", "speed",   "gpio",   "events",    "status",   "queues",
+                                 "record"};
 
 using LineMap = std::map<std::string, int>;
 
@@ -410,6 +426,9 @@ void validate_impl(const AvcdConfig& c, const std::string& source, const LineMap
       err(key, "", msg);
     }
   }
+
+  if (!c.record.dir.empty() && c.record.frames && !c.camera.enabled)
+    err("record.frames", "true", "needs camera.enabled = true");
 
   if (c.events.rotate_bytes < 4 * avc::pipeline::kMaxEventJsonBytes)
     err("events.rotate_bytes", std::to_string(c.events.rotate_bytes),
@@ -579,6 +598,16 @@ std::vector<ConfigKey> config_keys(AvcdConfig& c) {
   // [queues]
   k.push_back(key_int("queues", "scans", "scans", "serial reader -> processing queue capacity (drop-newest when full, counted)", c.queues.scans, 4, 65536));
   k.push_back(key_int("queues", "camera", "messages", "camera -> processing queue capacity: frame times and finished tracks (drop-newest when full, counted)", c.queues.camera, 8, 65536));
+  // [record]
+  auto& rc = c.record;
+  k.push_back(key_optional_path("record", "dir", "keep the raw serial stream (and frames) in rotating session directories DIR/<UTC start>/, replayable with avcd replay; empty: off", rc.dir));
+  k.push_back(key_real("record", "segment_s", "s", "length of one session directory (a rotation waits for a clear lane, at most 60 s more)", rc.segment_s, 1.0, 86400.0));
+  k.push_back(key_bytes("record", "max_bytes", "disk bound over all kept sessions in dir; the oldest are deleted first, never the one being written; K, M, G suffixes", rc.max_bytes, 1ull << 20, 1ull << 50));
+  k.push_back(key_bool("record", "frames", "also keep the camera frames from frame_pad_s before to frame_pad_s after each pass (laser: vehicle present)", rc.frames));
+  k.push_back(key_real("record", "frame_pad_s", "s", "frames kept before and after each pass", rc.frame_pad_s, 0.0, 10.0));
+  k.push_back(key_int("record", "serial_buffers", "buffers", "4 KiB serial read buffers queued for the writer thread (allocated at start); a full queue drops and counts", rc.serial_buffers, 8, 65536));
+  k.push_back(key_int("record", "frame_buffers", "frames", "frame buffers for the writer (width*height bytes each, at start); should cover (frame_pad_s + 0.5 s) of frames", rc.frame_buffers, 4, 4096));
+  k.push_back(key_real("record", "retry_s", "s", "after a write error (disk full, unwritable dir) recording pauses this long, then retries", rc.retry_s, 0.1, 86400.0));
   return k;
 }
 

@@ -86,6 +86,19 @@ struct QueueConfig {
   int camera = 256;  ///< camera -> processing (frame times, finished tracks, health)
 };
 
+/// [record]: the lane's own raw data kept on the device for training (session_recorder.hpp,
+/// docs/avcd.md "Recording sessions"). Off unless `dir` is set.
+struct RecordConfig {
+  std::string dir;                       ///< "" = off; else sessions go to DIR/<UTC start>/
+  double segment_s = 900.0;              ///< one session directory covers about this long (s)
+  std::uint64_t max_bytes = 2ull << 30;  ///< all kept sessions together (bytes); oldest deleted first
+  bool frames = false;                   ///< also keep the camera frames around each pass
+  double frame_pad_s = 1.0;              ///< frames kept before and after each pass (s)
+  int serial_buffers = 256;              ///< serial read buffers of 4 KiB queued for the writer
+  int frame_buffers = 40;                ///< frame buffers (width*height bytes each) for the writer
+  double retry_s = 30.0;                 ///< after a write error, retry this much later (s)
+};
+
 struct AvcdConfig {
   std::string serial_port = "/dev/lms200";  ///< [serial] port spec (hal/serial_port.hpp)
   avc::hal::Lms200DriverConfig driver;       ///< [serial] the LMS200 driver
@@ -99,6 +112,7 @@ struct AvcdConfig {
   EventsConfig events;                       ///< [events]
   StatusConfig status;                       ///< [status]
   QueueConfig queues;                        ///< [queues]
+  RecordConfig record;                       ///< [record]
   AvcdConfig();
 };
 

@@ -36,6 +36,7 @@
 #include "hal/recording_file.hpp"
 #include "hal/serial_port.hpp"
 #include "json_lite.hpp"
+#include "session_recorder.hpp"
 #include "model/model_file.hpp"
 #if AVCD_HAVE_VISION
 #include "avc/vision/speed_estimator.hpp"
@@ -83,6 +84,7 @@ struct Shared {
   std::int64_t t0_mono_ns = 0;              ///< recording clock zero (CLOCK_MONOTONIC)
   const AllocHooks* hooks = nullptr;
   RunResult* result = nullptr;
+  SessionRecorder* recorder = nullptr;      ///< [record] (live only): the driver's tap, frames, passes
 };
 
 void log_line(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
@@ -178,7 +180,7 @@ void serial_thread_live(Shared& sh, const AvcdConfig& cfg) {
   avc::hal::Lms200DriverConfig dcfg = cfg.driver;
   dcfg.log_fn = &driver_log;
   QueueSink sink(sh);
-  avc::hal::Lms200Driver driver(*port, dcfg, &sink);
+  avc::hal::Lms200Driver driver(*port, dcfg, &sink, sh.recorder);
   // The scanner may be missing at start: keep trying with the driver's backoff (capped).
   int backoff_ms = std::max(10, dcfg.backoff_initial_ms);
   bool begun = false;
@@ -365,6 +367,7 @@ void camera_thread(Shared& sh, CameraSetup& cs) {
         continue;
       }
       configured = true;
+      if (sh.recorder) sh.recorder->configure_frames(frame.width(), frame.height());
       last_frame_mono = monotonic_ns();
     }
     const Status g = cs.camera->grab_into(frame, 100);
@@ -386,6 +389,9 @@ void camera_thread(Shared& sh, CameraSetup& cs) {
       continue;
     }
     last_frame_mono = monotonic_ns();
+    if (sh.recorder)
+      sh.recorder->on_frame(frame.data(), frame.stride(), frame.width(), frame.height(),
+                            static_cast<std::int64_t>(frame.t_ns) + sh.t0_mono_ns, frame.index);
     ++frames;
     sh.counters.frames.fetch_add(1, std::memory_order_relaxed);
     if (!up) {
@@ -714,6 +720,7 @@ void Processor::run() {
       if (camera_over && pipe_.pending() == 0) break;
     }
     update_gpio();
+    if (sh_.recorder) sh_.recorder->note_vehicle(pipe_.vehicle_present(), monotonic_ns());
     publish();
     if (!did) avc::hal::sleep_ns(500'000);  // idle: 0.5 ms keeps the latency bound small
   }
@@ -973,6 +980,12 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
   sh.hooks = hooks;
   sh.result = &res;
   sh.t0_mono_ns = monotonic_ns();
+  std::unique_ptr<SessionRecorder> recorder;  // [record]: the live session kept on the device
+  if (!mode.replay && !cfg.record.dir.empty()) {
+    recorder = std::make_unique<SessionRecorder>(cfg.record, recorded_scene_json(cfg), cfg.driver.start_baud, sh.counters);
+    recorder->start();
+    sh.recorder = recorder.get();
+  }
 #if AVCD_HAVE_VISION
   if (want_camera && mode.replay) {
     // Paced on the same zero as the serial replay, so frames and scans stay in step.
@@ -1047,6 +1060,7 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
   serial_t.join();
   if (camera_t.joinable()) camera_t.join();
   proc_t.join();
+  if (recorder) recorder->stop();
   if (gpio_log && gpio_log != stderr) std::fclose(gpio_log);
   log.close();
 

@@ -1,6 +1,7 @@
 #include "status.hpp"
 
 #include <cinttypes>
+#include <algorithm>
 #include <cstdio>
 
 namespace avcd {
@@ -30,6 +31,14 @@ CountersSnapshot snapshot(const Counters& c) {
   s.scans_processed = c.scans_processed.load(r);
   s.latency_p50_ms = c.latency_p50_ms.load(r);
   s.latency_max_ms = c.latency_max_ms.load(r);
+  s.rec_state = c.rec_state.load(r);
+  s.rec_bytes = c.rec_bytes.load(r);
+  s.rec_sessions = c.rec_sessions.load(r);
+  s.rec_deleted = c.rec_deleted.load(r);
+  s.rec_frames = c.rec_frames.load(r);
+  s.rec_drops = c.rec_drops.load(r);
+  s.rec_frame_drops = c.rec_frame_drops.load(r);
+  s.rec_errors = c.rec_errors.load(r);
   return s;
 }
 
@@ -49,7 +58,17 @@ std::size_t format_status_line(const CountersSnapshot& s, double uptime_s, char*
     out[0] = '\0';
     return 0;
   }
-  return static_cast<std::size_t>(n) < size ? static_cast<std::size_t>(n) : size - 1;
+  std::size_t len = static_cast<std::size_t>(n) < size ? static_cast<std::size_t>(n) : size - 1;
+  if (s.rec_state != 0 && len + 1 < size) {
+    const int m = std::snprintf(out + len, size - len,
+                                " rec=%s rec_sessions=%" PRIu64 " rec_mb=%.1f rec_frames=%" PRIu64 " rec_drops=%" PRIu64
+                                "/%" PRIu64 " rec_errors=%" PRIu64 " rec_deleted=%" PRIu64,
+                                s.rec_state == 2 ? "paused" : "on", s.rec_sessions,
+                                static_cast<double>(s.rec_bytes) / 1e6, s.rec_frames, s.rec_drops, s.rec_frame_drops,
+                                s.rec_errors, s.rec_deleted);
+    if (m > 0) len = std::min(len + static_cast<std::size_t>(m), size - 1);
+  }
+  return len;
 }
 
 }  // namespace avcd

@@ -35,6 +35,15 @@ struct Counters {
   std::atomic<float> latency_p50_ms{0.f};         ///< over the last 1024 events
   std::atomic<float> latency_max_ms{0.f};         ///< since start
   std::atomic<std::uint64_t> loop_iterations{0};  ///< processing liveness (watchdog)
+  // session recorder ([record]; its writer thread, except the drops: their producer threads)
+  std::atomic<int> rec_state{0};                  ///< 0 off, 1 recording, 2 paused after an error
+  std::atomic<std::uint64_t> rec_bytes{0};        ///< bytes written into sessions
+  std::atomic<std::uint64_t> rec_sessions{0};     ///< session directories started
+  std::atomic<std::uint64_t> rec_deleted{0};      ///< old sessions deleted for record.max_bytes
+  std::atomic<std::uint64_t> rec_frames{0};       ///< frames written (around passes)
+  std::atomic<std::uint64_t> rec_drops{0};        ///< serial chunks refused by a full writer queue
+  std::atomic<std::uint64_t> rec_frame_drops{0};  ///< frames refused by a full writer queue
+  std::atomic<std::uint64_t> rec_errors{0};       ///< write / create failures (each pauses recording)
 };
 
 /// A plain copy of the counters for formatting.
@@ -46,13 +55,17 @@ struct CountersSnapshot {
   std::uint64_t vehicles, vehicles_discarded, truncated, events, event_log_errors, speed_fallbacks;
   std::uint64_t frames_processed, scans_processed;
   float latency_p50_ms, latency_max_ms;
+  int rec_state;
+  std::uint64_t rec_bytes, rec_sessions, rec_deleted, rec_frames, rec_drops, rec_frame_drops, rec_errors;
 };
 CountersSnapshot snapshot(const Counters& c);
 
 /// One line, no newline, e.g.
 /// "avcd status t=10.0s serial=up scans=750 telegrams=750 crc_errors=0 resyncs=0 reconnects=0
 ///  camera=up frames=250 camera_faults=0 vehicles=3 events=3 drops=0/0 speed_fallbacks=0
-///  latency_ms=4.1/9.8"  (drops = scans/frames; latency = p50/max).
+///  latency_ms=4.1/9.8"  (drops = scans/frames; latency = p50/max); with [record] on, then
+///  " rec=on rec_sessions=1 rec_mb=12.3 rec_frames=0 rec_drops=0/0 rec_errors=0 rec_deleted=0"
+///  (rec=on|paused; rec_drops = serial chunks/frames).
 /// @return characters written (truncated to size - 1, always NUL-terminated).
 std::size_t format_status_line(const CountersSnapshot& s, double uptime_s, char* out, std::size_t size);
 

@@ -1,0 +1,140 @@
+// [record] end to end: `avcd run` (run_pipeline in process, live mode) against the LMS200
+// emulator (`avc-sim emulate --source`, a simulated session on a pty) with recording on; then
+// `avcd replay DIR/<session>` (the program) on the recorded session gives the same scans and
+// the same events as avcd saw live, and the serial thread allocated nothing after its first
+// scan with the recorder's tap in place.
+#include <gtest/gtest.h>
+#include <pthread.h>
+
+#include <atomic>
+#include <cinttypes>
+#include <optional>
+#include <regex>
+#include <thread>
+
+#include "config.hpp"
+#include "runtime.hpp"
+#include "session_recorder.hpp"
+#include "support/alloc_counter.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+using namespace avcd_test;
+
+const std::string kBin = AVC_BIN_DIR;
+
+thread_local std::optional<avc::test::AllocScope> t_scope;
+void hook_begin() { t_scope.emplace(); }
+std::uint64_t hook_count() { return t_scope ? t_scope->count() : 0; }
+
+/// The number after `key=` in the line of `text` that contains `marker`.
+long long field(const std::string& text, const std::string& marker, const std::string& key) {
+  for (const auto& l : lines_of(text)) {
+    if (l.find(marker) == std::string::npos) continue;
+    std::smatch m;
+    if (std::regex_search(l, m, std::regex(" " + key + "=([0-9]+)"))) return std::stoll(m[1]);
+  }
+  return -1;
+}
+
+TEST(AvcdRecord, LiveSessionReplaysToTheSameScansAndEvents) {
+  const fs::path dir = fs::path(::testing::TempDir()) / ("avcd_record_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const fs::path sim = dir / "sim", link = dir / "lms", model = dir / "model.avcm", rec = dir / "rec";
+  ASSERT_EQ(run({kBin + "/avc-sim", "session", "--vehicles", "4", "--out", sim.string(), "--no-frames",
+                 "--no-pedestrians", "--seed", "23", "--quiet"},
+                dir / "sim.err"),
+            0)
+      << read_file(dir / "sim.err");
+  write_bytes(model, synthetic_model_blob(7, [](avc::model::ModelData&) {}));
+  Child emu({kBin + "/avc-sim", "emulate", "--link", link.string(), "--source", sim.string(), "--seconds", "120"},
+            dir / "emu.err");
+  ASSERT_TRUE(emu.started());
+  for (int i = 0; i < 100 && !fs::exists(link); ++i) ::usleep(50000);
+  ASSERT_TRUE(fs::exists(link)) << read_file(dir / "emu.err");
+
+  const std::string conf_text = "[serial]\nport = termios:" + link.string() +
+                                "\nbaud = 500000\n[camera]\nenabled = false\n[gpio]\nbackend = none\n[model]\npath = " +
+                                model.string() + "\n[events]\npath = " + (dir / "live.jsonl").string() +
+                                "\necho_stdout = false\n[status]\ninterval_s = 0\n[record]\ndir = " + rec.string() + "\n";
+  write_file(dir / "live.conf", conf_text);
+  avcd::AvcdConfig cfg;
+  std::vector<avcd::ConfigError> errors;
+  ASSERT_TRUE(avcd::load_config_file((dir / "live.conf").string(), &cfg, &errors)) << errors[0].to_string();
+
+  // Stop (SIGTERM, as systemd does) right after the second event: the lane is clear then, so
+  // live and replay agree on the vehicles (a vehicle cut by the stop is dropped live).
+  std::atomic<bool> done{false};
+  std::thread stopper([&] {
+    sigset_t s;
+    sigemptyset(&s);
+    sigaddset(&s, SIGTERM);
+    sigaddset(&s, SIGINT);
+    pthread_sigmask(SIG_BLOCK, &s, nullptr);  // the signal goes to run_pipeline's sigtimedwait
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(90);
+    while (!done.load() && std::chrono::steady_clock::now() < end) {
+      if (lines_of(read_file(dir / "live.jsonl")).size() >= 2) break;
+      ::usleep(20000);
+    }
+    ::kill(::getpid(), SIGTERM);
+  });
+  avcd::RunMode mode;  // live
+  mode.print_summary = false;
+  avcd::AllocHooks hooks{&hook_begin, &hook_count};
+  avcd::RunResult res;
+  const int rc = avcd::run_pipeline(cfg, mode, &hooks, &res);
+  done.store(true);
+  stopper.join();
+  ASSERT_EQ(rc, 0) << res.error;
+  const auto& live = res.counters;
+  EXPECT_EQ(lines_of(read_file(dir / "live.jsonl")).size(), live.events);
+  ASSERT_GE(live.events, 2u);
+  EXPECT_EQ(live.rec_sessions, 1u);
+  EXPECT_EQ(live.rec_drops, 0u);
+  EXPECT_EQ(live.rec_errors, 0u);
+  EXPECT_GT(live.rec_bytes, live.bytes) << "every byte read, plus headers";
+  // The memory rule with the recorder's tap on the serial thread.
+  ASSERT_NE(res.allocs_serial, avcd::RunResult::kNotMeasured);
+  EXPECT_GT(res.scans_measured, 100u);
+  EXPECT_EQ(res.allocs_serial, 0u) << "over " << res.scans_measured << " scans";
+
+  // One session directory, replayable as it is.
+  std::vector<fs::path> sessions;
+  for (const auto& e : fs::directory_iterator(rec)) sessions.push_back(e.path());
+  ASSERT_EQ(sessions.size(), 1u);
+  const fs::path s = sessions[0];
+  EXPECT_TRUE(avcd::is_session_name(s.filename().string())) << s;
+  EXPECT_TRUE(fs::exists(s / "scene.json"));
+  EXPECT_TRUE(fs::exists(s / "serial.avcrec"));
+  std::string out;
+  ASSERT_EQ(run({kBin + "/avcd", "replay", s.string(), "--model", model.string(), "--config", (dir / "live.conf").string(),
+                 "--events", (dir / "replay.jsonl").string(), "--status-interval", "0"},
+                dir / "replay.err", &out),
+            0)
+      << read_file(dir / "replay.err");
+  const std::string err = read_file(dir / "replay.err");
+  const long long scans = field(err, "(final)", "scans"), events = field(err, "(final)", "events");
+  std::printf("live: %" PRIu64 " scans, %" PRIu64 " events, %" PRIu64 " bytes recorded; replay: %lld scans, %lld events; "
+              "serial thread allocations after warm-up: %" PRIu64 " over %" PRIu64 " scans\n",
+              live.scans, live.events, live.rec_bytes, scans, events, res.allocs_serial, res.scans_measured);
+  EXPECT_EQ(scans, static_cast<long long>(live.scans)) << err;
+  EXPECT_EQ(events, static_cast<long long>(live.events)) << err;
+  // The same vehicles: the class of each event, in order.
+  const auto live_lines = lines_of(read_file(dir / "live.jsonl"));
+  const auto replay_lines = lines_of(read_file(dir / "replay.jsonl"));
+  ASSERT_EQ(replay_lines.size(), live_lines.size());
+  const std::regex cls("\"class\": *\"([a-z_]+)\"");
+  for (std::size_t i = 0; i < live_lines.size(); ++i) {
+    std::smatch a, b;
+    ASSERT_TRUE(std::regex_search(live_lines[i], a, cls)) << live_lines[i];
+    ASSERT_TRUE(std::regex_search(replay_lines[i], b, cls)) << replay_lines[i];
+    EXPECT_EQ(a[1], b[1]) << "event " << i;
+  }
+  emu.signal(SIGTERM);
+  (void)emu.finish(10000);
+  if (!std::getenv("AVCD_TEST_KEEP")) fs::remove_all(dir);
+}
+
+}  // namespace
