@@ -121,16 +121,19 @@ TEST(AvcdRecord, LiveSessionReplaysToTheSameScansAndEvents) {
               live.scans, live.events, live.rec_bytes, scans, events, res.allocs_serial, res.scans_measured);
   EXPECT_EQ(scans, static_cast<long long>(live.scans)) << err;
   EXPECT_EQ(events, static_cast<long long>(live.events)) << err;
-  // The same vehicles: the class of each event, in order.
   const auto live_lines = lines_of(read_file(dir / "live.jsonl"));
   const auto replay_lines = lines_of(read_file(dir / "replay.jsonl"));
   ASSERT_EQ(replay_lines.size(), live_lines.size());
-  const std::regex cls("\"class\": *\"([a-z_]+)\"");
-  for (std::size_t i = 0; i < live_lines.size(); ++i) {
-    std::smatch a, b;
-    ASSERT_TRUE(std::regex_search(live_lines[i], a, cls)) << live_lines[i];
-    ASSERT_TRUE(std::regex_search(replay_lines[i], b, cls)) << replay_lines[i];
-    EXPECT_EQ(a[1], b[1]) << "event " << i;
+  // The same vehicles: class and length of each event, in order (the recorded receive times
+  // are the ones the live front end used, so the lengths agree to the last digit).
+  for (const char* key : {"class", "length_m", "width_m", "scans", "points"}) {
+    const std::regex re(std::string("\"") + key + "\": *\"?([a-z_0-9.]+)");
+    for (std::size_t i = 0; i < live_lines.size(); ++i) {
+      std::smatch a, b;
+      ASSERT_TRUE(std::regex_search(live_lines[i], a, re)) << key << " in " << live_lines[i];
+      ASSERT_TRUE(std::regex_search(replay_lines[i], b, re)) << key << " in " << replay_lines[i];
+      EXPECT_EQ(a[1], b[1]) << key << " of event " << i;
+    }
   }
   emu.signal(SIGTERM);
   (void)emu.finish(10000);

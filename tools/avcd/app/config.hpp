@@ -95,7 +95,7 @@ struct RecordConfig {
   bool frames = false;                   ///< also keep the camera frames around each pass
   double frame_pad_s = 1.0;              ///< frames kept before and after each pass (s)
   int serial_buffers = 256;              ///< serial read buffers of 4 KiB queued for the writer
-  int frame_buffers = 40;                ///< frame buffers (width*height bytes each) for the writer
+  int frame_buffers = 48;                ///< frame buffers (width*height bytes each) for the writer
   double retry_s = 30.0;                 ///< after a write error, retry this much later (s)
 };
 
