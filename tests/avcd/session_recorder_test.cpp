@@ -1,11 +1,13 @@
 // The session recorder ([record], tools/avcd/app/session_recorder.hpp) on its own: rotation by
 // segment_s, the disk bound (oldest deleted first, the current one never, other directories
 // never), a full queue drops and counts without blocking or allocating, an unwritable
-// directory is one clear error and recording resumes once it is writable, the frames kept
+// directory or a failing write is one clear error and recording resumes once it works, the frames kept
 // around a pass, scene.json read back by avcd replay's loader, and the [record] config keys.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -265,6 +267,48 @@ TEST(SessionRecorder, AnUnwritableDirIsOneClearErrorAndRecordingResumesLater) {
   EXPECT_NE(err.find("resumed"), std::string::npos) << err;
   ASSERT_EQ(started.size(), 1u);
   EXPECT_TRUE(summarize(fs::path(started[0]) / "serial.avcrec").ok);
+}
+
+TEST(SessionRecorder, AWriteErrorPausesRecordingWhichRetriesAndResumes) {
+  // A file size limit makes write() fail (EFBIG) as a full disk does (ENOSPC): same path.
+  TempDir t;
+  avcd::RecordConfig c = base_config(t.path / "rec");
+  c.retry_s = 0.2;
+  avcd::Counters counters;
+  std::signal(SIGXFSZ, SIG_IGN);
+  rlimit old{};
+  ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &old), 0);
+  rlimit small = old;
+  small.rlim_cur = 256 << 10;
+  testing::internal::CaptureStderr();
+  std::vector<std::string> started;
+  {
+    avcd::SessionRecorder rec(c, "{}\n", 9600, counters);
+    ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+    rec.start();
+    const auto b = chunk(4096, 4);
+    for (int i = 0; i < 200; ++i) {  // 800 KiB over 1 s
+      rec.on_rx(monotonic_ns(), b);
+      avc::hal::sleep_ns(5'000'000);
+    }
+    EXPECT_GE(counters.rec_errors.load(), 1u);
+    ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &old), 0);
+    for (int i = 0; i < 60; ++i) {
+      rec.on_rx(monotonic_ns(), b);
+      avc::hal::sleep_ns(10'000'000);
+    }
+    EXPECT_EQ(counters.rec_state.load(), 1) << "resumed";
+    rec.stop();
+    started = rec.sessions_started();
+  }
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find("serial.avcrec: write failed: File too large (errno 27)"), std::string::npos) << err;
+  EXPECT_NE(err.find("resumed"), std::string::npos) << err;
+  ASSERT_GE(started.size(), 2u);
+  // The session cut by the error still reads (up to the failed write); the last one is whole.
+  avc::hal::RecordingReader r;
+  ASSERT_EQ(r.open(started.front() + "/serial.avcrec"), Status::Ok);
+  EXPECT_TRUE(summarize(started.back() + "/serial.avcrec").ok);
 }
 
 TEST(SessionRecorder, KeepsTheFramesFromPadBeforeToPadAfterAPass) {

@@ -31,6 +31,11 @@ void log_rec(const std::string& msg) { std::fprintf(stderr, "avcd: record: %s\n"
 
 std::string errno_text(int e) { return std::string(std::strerror(e)) + " (errno " + std::to_string(e) + ")"; }
 
+/// A RecordingWriter message (path and strerror) with the errno number its failed call left.
+std::string with_errno(const char* msg, int e) {
+  return e != 0 ? std::string(msg) + " (errno " + std::to_string(e) + ")" : std::string(msg);
+}
+
 std::string json_string(const std::string& s) {
   std::string o = "\"";
   for (char c : s) {
@@ -221,7 +226,8 @@ bool SessionRecorder::step(std::int64_t now) {
   bool did = drain_serial();
   did |= drain_frames(now);
   if (now >= next_tick_ns_) {
-    if (!session_.empty() && serial_.flush() != Status::Ok) fail(serial_.last_error());
+    errno = 0;
+    if (!session_.empty() && serial_.flush() != Status::Ok) fail(with_errno(serial_.last_error(), errno));
     enforce_bound();
     maybe_rotate(now);
     publish();
@@ -252,13 +258,14 @@ bool SessionRecorder::drain_serial() {
     if (s == nullptr) break;
     if (s->kind == avc::rec::ChunkKind::BaudChange) baud_ = s->value;
     if (!session_.empty()) {
+      errno = 0;
       Status st = Status::Ok;
       switch (s->kind) {
         case avc::rec::ChunkKind::BaudChange: st = serial_.append_baud(s->t_ns, s->value); break;
         case avc::rec::ChunkKind::LinkEvent: st = serial_.append_link(s->t_ns, s->value != 0); break;
         default: st = serial_.append(s->t_ns, s->kind, std::span<const std::uint8_t>(s->bytes.data(), s->len));
       }
-      if (st != Status::Ok) fail(serial_.last_error());
+      if (st != Status::Ok) fail(with_errno(serial_.last_error(), errno));
     }
     serial_q_->pop();  // while paused: not recorded (the gap shows as a resync in the next session)
   }
@@ -355,8 +362,9 @@ bool SessionRecorder::open_session(std::int64_t now) {
   // a rotation fits (the serial records then start at t = pad + 1 s).
   origin_ns_ = now - (cfg_.frames ? pad_ns_ + 1'000'000'000 : 0);
   avc::hal::RecordingWriterConfig wc;  // fsync at most every second
+  errno = 0;
   if (serial_.open(path + "/serial.avcrec", baud_, wc, origin_ns_) != Status::Ok) {
-    fail(serial_.last_error());
+    fail(with_errno(serial_.last_error(), errno));
     return false;
   }
   session_ = path;
