@@ -396,6 +396,28 @@ TEST(SessionRecorder, SceneJsonIsReadBackByTheReplayLoader) {
   EXPECT_EQ(back.camera.position_m, cfg.camera.position_m);
 }
 
+TEST(SessionRecorder, StatusLineShowsTheRecorderOnlyWhenOn) {
+  avcd::Counters c;
+  char line[640];
+  avcd::format_status_line(avcd::snapshot(c), 1.0, line, sizeof line);
+  EXPECT_EQ(std::string(line).find(" rec="), std::string::npos) << line;
+  c.rec_state = 2;
+  c.rec_sessions = 3;
+  c.rec_bytes = 12'345'678;
+  c.rec_frames = 40;
+  c.rec_drops = 5;
+  c.rec_frame_drops = 6;
+  c.rec_errors = 1;
+  c.rec_deleted = 2;
+  avcd::format_status_line(avcd::snapshot(c), 1.0, line, sizeof line);
+  const std::string s = line;
+  EXPECT_NE(s.find(" latency_ms=0.0/0.0 rec=paused rec_sessions=3 rec_mb=12.3 rec_frames=40 rec_drops=5/6 "
+                   "rec_errors=1 rec_deleted=2"),
+            std::string::npos)
+      << s;
+  EXPECT_LT(s.size(), 512u) << "fits the run loop's buffer";
+}
+
 TEST(SessionRecorder, ConfigKeysAreDocumentedAndRefusedWithLineAndReason) {
   avcd::AvcdConfig cfg;
   std::vector<avcd::ConfigError> errors;
