@@ -36,8 +36,8 @@
 #include "hal/recording_file.hpp"
 #include "hal/serial_port.hpp"
 #include "json_lite.hpp"
-#include "session_recorder.hpp"
 #include "model/model_file.hpp"
+#include "session_recorder.hpp"
 #if AVCD_HAVE_VISION
 #include "avc/vision/speed_estimator.hpp"
 #endif
