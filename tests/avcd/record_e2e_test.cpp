@@ -1,11 +1,12 @@
 // [record] end to end: `avcd run` (run_pipeline in process, live mode) against the LMS200
-// emulator (`avc-sim emulate --source`, a simulated session on a pty) with recording on; then
-// `avcd replay DIR/<session>` (the program) on the recorded session gives the same scans and
-// the same events as avcd saw live, and the serial thread allocated nothing after its first
-// scan with the recorder's tap in place.
+// emulator (`avc-sim emulate --source`, a simulated session on a pty) with recording on and
+// segment_s = 4; then `avcd replay DIR/<session>` (the program) on each recorded session: together
+// they give the same scans and the same events as avcd saw live (no telegram lost or doubled at
+// a boundary), and the serial thread allocated nothing after its first scan with the tap on.
 #include <gtest/gtest.h>
 #include <pthread.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cinttypes>
 #include <optional>
@@ -58,7 +59,8 @@ TEST(AvcdRecord, LiveSessionReplaysToTheSameScansAndEvents) {
   const std::string conf_text = "[serial]\nport = termios:" + link.string() +
                                 "\nbaud = 500000\n[camera]\nenabled = false\n[gpio]\nbackend = none\n[model]\npath = " +
                                 model.string() + "\n[events]\npath = " + (dir / "live.jsonl").string() +
-                                "\necho_stdout = false\n[status]\ninterval_s = 0\n[record]\ndir = " + rec.string() + "\n";
+                                "\necho_stdout = false\n[status]\ninterval_s = 0\n[record]\ndir = " + rec.string() +
+                                "\nsegment_s = 4\n";
   write_file(dir / "live.conf", conf_text);
   avcd::AvcdConfig cfg;
   std::vector<avcd::ConfigError> errors;
@@ -91,7 +93,7 @@ TEST(AvcdRecord, LiveSessionReplaysToTheSameScansAndEvents) {
   const auto& live = res.counters;
   EXPECT_EQ(lines_of(read_file(dir / "live.jsonl")).size(), live.events);
   ASSERT_GE(live.events, 2u);
-  EXPECT_EQ(live.rec_sessions, 1u);
+  EXPECT_GE(live.rec_sessions, 2u) << "segment_s = 4 over about 12 s";
   EXPECT_EQ(live.rec_drops, 0u);
   EXPECT_EQ(live.rec_errors, 0u);
   EXPECT_GT(live.rec_bytes, live.bytes) << "every byte read, plus headers";
@@ -100,29 +102,41 @@ TEST(AvcdRecord, LiveSessionReplaysToTheSameScansAndEvents) {
   EXPECT_GT(res.scans_measured, 100u);
   EXPECT_EQ(res.allocs_serial, 0u) << "over " << res.scans_measured << " scans";
 
-  // One session directory, replayable as it is.
+  // Session directories, each replayable as it is; together they hold every scan and event.
   std::vector<fs::path> sessions;
   for (const auto& e : fs::directory_iterator(rec)) sessions.push_back(e.path());
-  ASSERT_EQ(sessions.size(), 1u);
-  const fs::path s = sessions[0];
-  EXPECT_TRUE(avcd::is_session_name(s.filename().string())) << s;
-  EXPECT_TRUE(fs::exists(s / "scene.json"));
-  EXPECT_TRUE(fs::exists(s / "serial.avcrec"));
-  std::string out;
-  ASSERT_EQ(run({kBin + "/avcd", "replay", s.string(), "--model", model.string(), "--config", (dir / "live.conf").string(),
-                 "--events", (dir / "replay.jsonl").string(), "--status-interval", "0"},
-                dir / "replay.err", &out),
-            0)
-      << read_file(dir / "replay.err");
-  const std::string err = read_file(dir / "replay.err");
-  const long long scans = field(err, "(final)", "scans"), events = field(err, "(final)", "events");
-  std::printf("live: %" PRIu64 " scans, %" PRIu64 " events, %" PRIu64 " bytes recorded; replay: %lld scans, %lld events; "
-              "serial thread allocations after warm-up: %" PRIu64 " over %" PRIu64 " scans\n",
-              live.scans, live.events, live.rec_bytes, scans, events, res.allocs_serial, res.scans_measured);
-  EXPECT_EQ(scans, static_cast<long long>(live.scans)) << err;
-  EXPECT_EQ(events, static_cast<long long>(live.events)) << err;
+  std::sort(sessions.begin(), sessions.end());
+  ASSERT_EQ(sessions.size(), live.rec_sessions);
+  long long scans = 0, events = 0;
+  std::vector<std::string> replay_lines;
+  for (std::size_t i = 0; i < sessions.size(); ++i) {
+    const fs::path& s = sessions[i];
+    EXPECT_TRUE(avcd::is_session_name(s.filename().string())) << s;
+    EXPECT_TRUE(fs::exists(s / "scene.json"));
+    const fs::path ev = dir / ("replay" + std::to_string(i) + ".jsonl"), er = dir / ("replay" + std::to_string(i) + ".err");
+    ASSERT_EQ(run({kBin + "/avcd", "replay", s.string(), "--model", model.string(), "--config",
+                   (dir / "live.conf").string(), "--events", ev.string(), "--status-interval", "0", "--quiet"},
+                  er),
+              0)
+        << read_file(er);
+    const std::string err = read_file(er);
+    const long long n = field(err, "(final)", "scans"), e = field(err, "(final)", "events");
+    EXPECT_GT(n, 0) << err;
+    if (i > 0 && i + 1 < sessions.size()) {  // (the first has the probes, the last the stop)
+      EXPECT_EQ(field(err, "(final)", "resyncs"), 0) << "cut inside a telegram: " << err;
+    }
+    std::printf("session %zu %s: %lld scans, %lld events\n", i, s.filename().c_str(), n, e);
+    scans += n;
+    events += e;
+    for (const auto& l : lines_of(read_file(ev))) replay_lines.push_back(l);
+  }
+  std::printf("live: %" PRIu64 " scans, %" PRIu64 " events, %" PRIu64 " bytes recorded in %zu sessions; replay: %lld "
+              "scans, %lld events; serial thread allocations after warm-up: %" PRIu64 " over %" PRIu64 " scans\n",
+              live.scans, live.events, live.rec_bytes, sessions.size(), scans, events, res.allocs_serial,
+              res.scans_measured);
+  EXPECT_EQ(scans, static_cast<long long>(live.scans)) << "no scan lost or doubled at a session boundary";
+  EXPECT_EQ(events, static_cast<long long>(live.events));
   const auto live_lines = lines_of(read_file(dir / "live.jsonl"));
-  const auto replay_lines = lines_of(read_file(dir / "replay.jsonl"));
   ASSERT_EQ(replay_lines.size(), live_lines.size());
   // The same vehicles: class and length of each event, in order (the recorded receive times
   // are the ones the live front end used, so the lengths agree to the last digit).

@@ -25,6 +25,7 @@ constexpr std::int64_t kLagNs = 500'000'000;   // presence reaches the writer wi
 constexpr std::int64_t kTickNs = 200'000'000;  // flush, disk bound, rotation, counters
 constexpr std::int64_t kMaxRotationWaitNs = 60'000'000'000;  // a busy lane delays rotation by at most this
 constexpr std::size_t kPresenceSlots = 64;
+constexpr std::int64_t kMaxBoundaryWaitNs = 2'000'000'000;  // no clean telegram boundary: rotate anyway
 
 /// One line on stderr (the writer thread only: it may allocate).
 void log_rec(const std::string& msg) { std::fprintf(stderr, "avcd: record: %s\n", msg.c_str()); }
@@ -263,13 +264,41 @@ bool SessionRecorder::drain_serial() {
       switch (s->kind) {
         case avc::rec::ChunkKind::BaudChange: st = serial_.append_baud(s->t_ns, s->value); break;
         case avc::rec::ChunkKind::LinkEvent: st = serial_.append_link(s->t_ns, s->value != 0); break;
+        case avc::rec::ChunkKind::DeviceToHost: write_rx(*s); break;
         default: st = serial_.append(s->t_ns, s->kind, std::span<const std::uint8_t>(s->bytes.data(), s->len));
       }
       if (st != Status::Ok) fail(with_errno(serial_.last_error(), errno));
+    } else if (s->kind == avc::rec::ChunkKind::DeviceToHost) {
+      boundary_.push(std::span<const std::uint8_t>(s->bytes.data(), s->len), [](const avc::lms200::Event&) {});
     }
     serial_q_->pop();  // while paused: not recorded (the gap shows as a resync in the next session)
   }
   return n > 0;
+}
+
+void SessionRecorder::write_rx(const SerialSlot& s) {
+  const std::span<const std::uint8_t> bytes(s.bytes.data(), s.len);
+  boundary_.push(bytes, [](const avc::lms200::Event&) {});
+  // The last `tail` bytes of this chunk are the start of a telegram still in flight.
+  const std::size_t tail = boundary_.buffered();
+  const bool split = rotate_pending_ && tail <= bytes.size();  // else it began in an earlier chunk
+  const std::size_t head = split ? bytes.size() - tail : bytes.size();
+  Status st = head > 0 ? serial_.append(s.t_ns, s.kind, bytes.first(head)) : Status::Ok;
+  if (st != Status::Ok) {
+    fail(with_errno(serial_.last_error(), errno));
+    return;
+  }
+  if (!split) return;
+  rotate(monotonic_ns());  // the new session starts with the telegram in flight
+  if (session_.empty() || tail == 0) return;
+  errno = 0;
+  st = serial_.append(s.t_ns, s.kind, bytes.subspan(head));
+  if (st != Status::Ok) fail(with_errno(serial_.last_error(), errno));
+}
+
+void SessionRecorder::rotate(std::int64_t now) {
+  close_session(true);
+  (void)open_session(now);
 }
 
 SessionRecorder::FrameVerdict SessionRecorder::judge(std::int64_t t, std::int64_t now) const {
@@ -328,8 +357,13 @@ void SessionRecorder::maybe_rotate(std::int64_t now) {
   // Never cut a pass in two: wait for a clear lane (and its frame pad), within limits.
   const bool clear = !in_pass_ && now - last_pass_end_ns_ > pad_ns_ + kLagNs;
   if (!clear && age < seg + std::min(seg, kMaxRotationWaitNs)) return;
-  close_session(true);
-  (void)open_session(now);
+  // Then at the next telegram boundary (write_rx), or now if none comes (no stream).
+  if (!rotate_pending_) {
+    rotate_pending_ = true;
+    rotate_pending_since_ns_ = now;
+  } else if (now - rotate_pending_since_ns_ > kMaxBoundaryWaitNs) {
+    rotate(now);
+  }
 }
 
 bool SessionRecorder::open_session(std::int64_t now) {
@@ -369,6 +403,7 @@ bool SessionRecorder::open_session(std::int64_t now) {
   }
   session_ = path;
   session_start_ns_ = now;
+  rotate_pending_ = false;
   started_.push_back(path);
   counters_.rec_sessions.fetch_add(1, std::memory_order_relaxed);
   counters_.rec_state.store(1);
@@ -431,10 +466,7 @@ void SessionRecorder::enforce_bound() {
     log_rec("deleted the oldest session " + path + " (" + std::to_string(k.bytes) + " bytes) to stay within record.max_bytes");
   }
   // The current session alone is over the bound: start a new one, so that it can go next.
-  if (total > cfg_.max_bytes && !session_.empty() && current_bytes() > scene_bytes_ + 4096) {
-    close_session(true);
-    (void)open_session(monotonic_ns());
-  }
+  if (total > cfg_.max_bytes && !session_.empty() && current_bytes() > scene_bytes_ + 4096) rotate(monotonic_ns());
 }
 
 void SessionRecorder::fail(const std::string& what) {

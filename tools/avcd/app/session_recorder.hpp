@@ -27,6 +27,7 @@
 #include <thread>
 #include <vector>
 
+#include "avc/lms200/stream_decoder.hpp"
 #include "avc/pipeline/spsc_queue.hpp"
 #include "avc/rec/formats.hpp"
 #include "config.hpp"
@@ -119,6 +120,9 @@ class SessionRecorder final : public avc::hal::Lms200LinkTap {
   bool step(std::int64_t now);
   void drain_presence();
   bool drain_serial();
+  /// Appends one device->host chunk; a pending rotation happens inside it, at a telegram start.
+  void write_rx(const SerialSlot& s);
+  void rotate(std::int64_t now);
   bool drain_frames(std::int64_t now);
   FrameVerdict judge(std::int64_t t_mono_ns, std::int64_t now) const;
   void write_frame(const FrameSlot& f);
@@ -167,6 +171,11 @@ class SessionRecorder final : public avc::hal::Lms200LinkTap {
   std::int64_t retry_at_ns_ = 0;
   std::int64_t next_tick_ns_ = 0;
   std::vector<std::string> started_;
+  // Rotation at a telegram boundary: a decoder over the device->host bytes tells where the
+  // telegram in flight began, so that no session ends or starts with half a telegram.
+  avc::lms200::StreamDecoder boundary_{avc::lms200::Direction::FromDevice};
+  bool rotate_pending_ = false;
+  std::int64_t rotate_pending_since_ns_ = 0;
 };
 
 }  // namespace avcd
