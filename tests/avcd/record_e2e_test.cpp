@@ -39,6 +39,29 @@ long long field(const std::string& text, const std::string& marker, const std::s
   return -1;
 }
 
+/// A thread that sends SIGTERM to this process (taken by run_pipeline's sigtimedwait, as from
+/// systemd) once `ready()` holds or after `max_s`; it blocks the stop signals itself first.
+template <class Ready>
+std::thread sigterm_when(Ready ready, double max_s, const std::atomic<bool>* done) {
+  return std::thread([ready, max_s, done] {
+    sigset_t s;
+    sigemptyset(&s);
+    sigaddset(&s, SIGTERM);
+    sigaddset(&s, SIGINT);
+    pthread_sigmask(SIG_BLOCK, &s, nullptr);
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(max_s);
+    while (!done->load() && std::chrono::steady_clock::now() < end && !ready()) ::usleep(20000);
+    ::kill(::getpid(), SIGTERM);
+  });
+}
+
+std::string live_config(const fs::path& link, const fs::path& model, const fs::path& events, const std::string& record) {
+  return "[serial]\nport = termios:" + link.string() +
+         "\nbaud = 500000\n[camera]\nenabled = false\n[gpio]\nbackend = none\n[model]\npath = " + model.string() +
+         "\n[events]\npath = " + events.string() + "\necho_stdout = false\n[status]\ninterval_s = 0\n[record]\n" +
+         record;
+}
+
 TEST(AvcdRecord, LiveSessionReplaysToTheSameScansAndEvents) {
   const fs::path dir = fs::path(::testing::TempDir()) / ("avcd_record_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -56,12 +79,7 @@ TEST(AvcdRecord, LiveSessionReplaysToTheSameScansAndEvents) {
   for (int i = 0; i < 100 && !fs::exists(link); ++i) ::usleep(50000);
   ASSERT_TRUE(fs::exists(link)) << read_file(dir / "emu.err");
 
-  const std::string conf_text = "[serial]\nport = termios:" + link.string() +
-                                "\nbaud = 500000\n[camera]\nenabled = false\n[gpio]\nbackend = none\n[model]\npath = " +
-                                model.string() + "\n[events]\npath = " + (dir / "live.jsonl").string() +
-                                "\necho_stdout = false\n[status]\ninterval_s = 0\n[record]\ndir = " + rec.string() +
-                                "\nsegment_s = 4\n";
-  write_file(dir / "live.conf", conf_text);
+  write_file(dir / "live.conf", live_config(link, model, dir / "live.jsonl", "dir = " + rec.string() + "\nsegment_s = 4\n"));
   avcd::AvcdConfig cfg;
   std::vector<avcd::ConfigError> errors;
   ASSERT_TRUE(avcd::load_config_file((dir / "live.conf").string(), &cfg, &errors)) << errors[0].to_string();
@@ -69,19 +87,7 @@ TEST(AvcdRecord, LiveSessionReplaysToTheSameScansAndEvents) {
   // Stop (SIGTERM, as systemd does) right after the second event: the lane is clear then, so
   // live and replay agree on the vehicles (a vehicle cut by the stop is dropped live).
   std::atomic<bool> done{false};
-  std::thread stopper([&] {
-    sigset_t s;
-    sigemptyset(&s);
-    sigaddset(&s, SIGTERM);
-    sigaddset(&s, SIGINT);
-    pthread_sigmask(SIG_BLOCK, &s, nullptr);  // the signal goes to run_pipeline's sigtimedwait
-    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(90);
-    while (!done.load() && std::chrono::steady_clock::now() < end) {
-      if (lines_of(read_file(dir / "live.jsonl")).size() >= 2) break;
-      ::usleep(20000);
-    }
-    ::kill(::getpid(), SIGTERM);
-  });
+  std::thread stopper = sigterm_when([&] { return lines_of(read_file(dir / "live.jsonl")).size() >= 2; }, 90, &done);
   avcd::RunMode mode;  // live
   mode.print_summary = false;
   avcd::AllocHooks hooks{&hook_begin, &hook_count};
@@ -149,6 +155,58 @@ TEST(AvcdRecord, LiveSessionReplaysToTheSameScansAndEvents) {
       EXPECT_EQ(a[1], b[1]) << key << " of event " << i;
     }
   }
+  emu.signal(SIGTERM);
+  (void)emu.finish(10000);
+  if (!std::getenv("AVCD_TEST_KEEP")) fs::remove_all(dir);
+}
+
+TEST(AvcdRecord, AnUnwritableDirIsLoggedOnceAndAvcdGoesOn) {
+  // record.dir under a regular file: every attempt fails (ENOTDIR); the scans keep flowing
+  // through the pipeline and avcd stops cleanly.
+  const fs::path dir = fs::path(::testing::TempDir()) / ("avcd_record_bad_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  // run_pipeline (the test before) left SIGTERM blocked in this thread: children inherit that.
+  sigset_t stop_signals;
+  sigemptyset(&stop_signals);
+  sigaddset(&stop_signals, SIGTERM);
+  sigaddset(&stop_signals, SIGINT);
+  pthread_sigmask(SIG_UNBLOCK, &stop_signals, nullptr);
+  const fs::path link = dir / "lms", model = dir / "model.avcm", blocker = dir / "file";
+  write_file(blocker, "not a directory");
+  write_bytes(model, synthetic_model_blob(7, [](avc::model::ModelData&) {}));
+  Child emu({kBin + "/avc-sim", "emulate", "--link", link.string(), "--seconds", "60"}, dir / "emu.err");  // empty lane
+  ASSERT_TRUE(emu.started());
+  for (int i = 0; i < 100 && !fs::exists(link); ++i) ::usleep(50000);
+  ASSERT_TRUE(fs::exists(link)) << read_file(dir / "emu.err");
+  const std::string rec = (blocker / "sessions").string();
+  write_file(dir / "live.conf", live_config(link, model, dir / "live.jsonl", "dir = " + rec + "\nretry_s = 0.5\n"));
+  avcd::AvcdConfig cfg;
+  std::vector<avcd::ConfigError> errors;
+  ASSERT_TRUE(avcd::load_config_file((dir / "live.conf").string(), &cfg, &errors)) << errors[0].to_string();
+  std::atomic<bool> done{false};
+  std::thread stopper = sigterm_when([] { return false; }, 4.0, &done);
+  avcd::RunMode mode;
+  mode.print_summary = false;
+  avcd::RunResult res;
+  testing::internal::CaptureStderr();
+  const int rc = avcd::run_pipeline(cfg, mode, nullptr, &res);
+  done.store(true);
+  stopper.join();
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_EQ(rc, 0) << res.error << err;
+  const auto& c = res.counters;
+  EXPECT_GT(c.scans, 75u) << "the scanner streamed while recording failed:\n" << err;
+  EXPECT_GE(c.scans_processed + c.scan_drops, c.scans) << "and the pipeline took every scan";
+  EXPECT_EQ(c.rec_sessions, 0u);
+  EXPECT_EQ(c.rec_state, 2) << "paused";
+  EXPECT_GE(c.rec_errors, 3u) << "retried every 0.5 s, each failure counted";
+  std::size_t logged = 0;
+  for (std::size_t p = err.find("recording paused"); p != std::string::npos; p = err.find("recording paused", p + 1))
+    ++logged;
+  EXPECT_EQ(logged, 1u) << err;
+  EXPECT_NE(err.find("avcd: record: cannot create " + rec), std::string::npos) << err;
+  EXPECT_NE(err.find("(errno "), std::string::npos) << err;
   emu.signal(SIGTERM);
   (void)emu.finish(10000);
   if (!std::getenv("AVCD_TEST_KEEP")) fs::remove_all(dir);
