@@ -24,3 +24,9 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET avc-model AND TARGET avc-eval AND TARGET 
            COMMAND ${CMAKE_CURRENT_LIST_DIR}/session_training_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
   set_tests_properties(model_session_training_test PROPERTIES TIMEOUT 300 LABELS "model;host;pcl")
 endif()
+# avc-model labels: a booth log split into each recorded session's labels.csv, then trained on.
+if(NOT CMAKE_CROSSCOMPILING AND TARGET avc-model AND TARGET avc-sim)
+  add_test(NAME model_booth_labels_test
+           COMMAND ${CMAKE_CURRENT_LIST_DIR}/booth_labels_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+  set_tests_properties(model_booth_labels_test PROPERTIES TIMEOUT 300 LABELS "model;host;pcl")
+endif()

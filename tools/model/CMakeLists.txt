@@ -12,7 +12,7 @@ target_link_libraries(avc_model_tools PUBLIC avcd_app avc::hal_session avc::bow 
                       avc::lms200 avc::rec)
 avc_set_target_defaults(avc_model_tools)
 
-add_executable(avc-model avc_model_main.cpp inspect.cpp compiler.cpp kmeans.cpp svm_train.cpp pcl_features.cpp)
+add_executable(avc-model avc_model_main.cpp booth_labels.cpp inspect.cpp compiler.cpp kmeans.cpp svm_train.cpp pcl_features.cpp)
 target_link_libraries(avc-model PRIVATE avc_model_tools avc::pcl avc::liblinear)
 avc_set_target_defaults(avc-model)
 

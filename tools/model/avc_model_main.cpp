@@ -20,6 +20,7 @@
 #include "data_source.hpp"
 #include "model_file.hpp"
 #include "pcl_features.hpp"
+#include "session_labels.hpp"
 
 namespace avc::tools {
 namespace {
@@ -373,13 +374,15 @@ int main(int argc, char** argv) {
   const char* usage =
       "usage: avc-model build --data DIR -o FILE.avcm [options]   (avc-model build --help)\n"
       "       avc-model inspect FILE.avcm\n"
-      "       avc-model verify --model FILE.avcm --data DIR [options]\n";
+      "       avc-model verify --model FILE.avcm --data DIR [options]\n"
+      "       avc-model labels --booth LOG.csv DIR [DIR ...]   booth log -> each session's labels.csv\n";
   if (argc < 2) return std::fputs(usage, stderr), 2;
   const std::string cmd = argv[1];
   try {
     if (cmd == "build") return avc::tools::build(argc - 1, argv + 1);
     if (cmd == "inspect") return avc::tools::inspect_main(argc - 1, argv + 1);
     if (cmd == "verify") return avc::tools::verify(argc - 1, argv + 1);
+    if (cmd == "labels") return avc::tools::labels_main(argc - 1, argv + 1);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "avc-model %s: %s\n", cmd.c_str(), e.what());
     return 1;

@@ -8,31 +8,6 @@
 namespace avc::tools {
 namespace {
 
-std::string trim(std::string s) {
-  while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\t')) s.pop_back();
-  std::size_t i = 0;
-  while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
-  return s.substr(i);
-}
-
-std::vector<std::string> split_csv(const std::string& line) {
-  std::vector<std::string> out;
-  std::size_t a = 0;
-  for (;;) {
-    const std::size_t b = line.find(',', a);
-    out.push_back(trim(line.substr(a, b == std::string::npos ? std::string::npos : b - a)));
-    if (b == std::string::npos) return out;
-    a = b + 1;
-  }
-}
-
-bool parse_seconds(const std::string& s, double* out) {
-  if (s.empty()) return false;
-  char* end = nullptr;
-  *out = std::strtod(s.c_str(), &end);
-  return *end == '\0' && std::isfinite(*out);
-}
-
 /// One data row into *row. @return "" or the cause.
 std::string parse_row(const std::vector<std::string>& f, bool unix_rows, const CaptureResult& rec, LabelRow* row) {
   const std::size_t want = unix_rows ? 2 : 3;
@@ -71,6 +46,31 @@ double distance_s(const LabelRow& r, const CapturedVehicle& v) {
 
 }  // namespace
 
+std::string trim_field(std::string s) {
+  while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\t')) s.pop_back();
+  std::size_t i = 0;
+  while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
+  return s.substr(i);
+}
+
+std::vector<std::string> split_csv(const std::string& line) {
+  std::vector<std::string> out;
+  std::size_t a = 0;
+  for (;;) {
+    const std::size_t b = line.find(',', a);
+    out.push_back(trim_field(line.substr(a, b == std::string::npos ? std::string::npos : b - a)));
+    if (b == std::string::npos) return out;
+    a = b + 1;
+  }
+}
+
+bool parse_seconds(const std::string& s, double* out) {
+  if (s.empty()) return false;
+  char* end = nullptr;
+  *out = std::strtod(s.c_str(), &end);
+  return *end == '\0' && std::isfinite(*out);
+}
+
 std::string read_session_labels(const std::string& path, const CaptureResult& rec, std::vector<LabelRow>* out) {
   out->clear();
   std::ifstream f(path);
@@ -80,7 +80,7 @@ std::string read_session_labels(const std::string& path, const CaptureResult& re
   int header = 0;  // 0 none yet, 1 interval rows, 2 t_unix_s rows
   while (std::getline(f, line)) {
     ++n;
-    line = trim(line);
+    line = trim_field(line);
     if (line.empty() || line[0] == '#') continue;
     const std::vector<std::string> fields = split_csv(line);
     const std::string where = path + ":" + std::to_string(n) + ": ";

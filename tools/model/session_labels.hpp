@@ -24,6 +24,12 @@ struct LabelRow {
   int class_id = -1;
 };
 
+/// CSV helpers shared by the label readers: surrounding blanks (and a CR) removed; a line split at
+/// commas (no quoting: label files hold numbers and class names); a finite number, whole field.
+std::string trim_field(std::string s);
+std::vector<std::string> split_csv(const std::string& line);
+bool parse_seconds(const std::string& s, double* out);
+
 /// Reads and checks SESSION/labels.csv against the recording (t0_unix_ns, duration_s).
 /// @return "" or "file:line: cause".
 std::string read_session_labels(const std::string& path, const CaptureResult& rec, std::vector<LabelRow>* out);
@@ -31,5 +37,9 @@ std::string read_session_labels(const std::string& path, const CaptureResult& re
 /// Label row index for each vehicle (-1: unlabelled); tolerance_s for t_unix_s rows.
 std::vector<int> match_labels(const std::vector<LabelRow>& rows, const std::vector<CapturedVehicle>& vehicles,
                               double tolerance_s);
+
+/// avc-model labels: a booth log split into the labels.csv of the sessions it covers
+/// (booth_labels.cpp). @return the exit code.
+int labels_main(int argc, char** argv);
 
 }  // namespace avc::tools
