@@ -26,6 +26,7 @@ constexpr std::uint64_t kGoldenSerialHash = 0x97b5d684452cd84bull;
 constexpr std::size_t kGoldenFramesSize = 12493808;
 constexpr std::uint64_t kGoldenFramesHash = 0x441840587f3b6669ull;
 constexpr std::uint64_t kGoldenGeometryHash = 0x8b27845d5ef190f4ull;
+constexpr std::uint64_t kGoldenWideGeometryHash = 0x06ce344b9610e0caull;  // --variety wide
 
 std::uint64_t fnv1a(const std::vector<std::uint8_t>& b) {
   std::uint64_t h = 0xcbf29ce484222325ull;
@@ -54,7 +55,7 @@ SessionConfig config() {
 bool print_hashes() { return std::getenv("AVC_SIM_PRINT_HASHES") != nullptr; }
 
 // Every class's shape generator: all part parameters of 20 vehicles per class.
-std::uint64_t geometry_hash() {
+std::uint64_t geometry_hash(Variety variety) {
   std::vector<std::uint8_t> bytes;
   auto put = [&](double x) {
     const auto* p = reinterpret_cast<const std::uint8_t*>(&x);
@@ -63,7 +64,7 @@ std::uint64_t geometry_hash() {
   for (int c = 0; c < 9; ++c) {
     for (int i = 0; i < 20; ++i) {
       Rng r(derive_seed(77, static_cast<std::uint64_t>(c), static_cast<std::uint64_t>(i)));
-      const Vehicle v = make_vehicle(c, r);
+      const Vehicle v = make_vehicle(c, r, nullptr, variety);
       put(v.body.length_m);
       put(v.body.clearance_m);
       for (const Part& p : v.body.parts) {
@@ -72,15 +73,24 @@ std::uint64_t geometry_hash() {
         for (double x : p.shell.top.u) put(x);
       }
       for (const Surface& s : v.body.surfaces) put(s.rho);
+      if (variety != Variety::Default) put(v.body.glass_reflect_scale);
     }
   }
   return fnv1a(bytes);
 }
 
 TEST(Determinism, VehicleGeometryMatchesGolden) {
-  const std::uint64_t h = geometry_hash();
+  const std::uint64_t h = geometry_hash(Variety::Default);
   if (print_hashes()) std::printf("geometry: hash 0x%016llxull\n", static_cast<unsigned long long>(h));
   EXPECT_EQ(h, kGoldenGeometryHash);
+}
+
+// The wide variety draws from its own streams: as deterministic, on both architectures.
+TEST(Determinism, WideVarietyGeometryMatchesGolden) {
+  const std::uint64_t h = geometry_hash(Variety::Wide);
+  if (print_hashes()) std::printf("wide geometry: hash 0x%016llxull\n", static_cast<unsigned long long>(h));
+  EXPECT_EQ(h, kGoldenWideGeometryHash);
+  EXPECT_NE(h, geometry_hash(Variety::Default));
 }
 
 TEST(Determinism, SerialBytesMatchGolden) {

@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "avc/cloud/scanner_geometry.hpp"
@@ -180,13 +181,18 @@ TEST(Profile, KindsAndStops) {
 struct Stats {
   std::vector<double> L, W, H, WB, CL;
   std::set<std::string> subtypes;
+  int max_attempts = 0;
+  double mean_attempts = 0.0;
 };
 
-Stats draw_class_uncached(int cls, int n, std::uint64_t seed) {
+Stats draw_class_uncached(int cls, int n, std::uint64_t seed, Variety variety) {
   Stats s;
   for (int i = 0; i < n; ++i) {
     Rng r(derive_seed(seed, static_cast<std::uint64_t>(cls), static_cast<std::uint64_t>(i)));
-    const Vehicle v = make_vehicle(cls, r);
+    int attempts = 0;
+    const Vehicle v = make_vehicle(cls, r, &attempts, variety);
+    s.max_attempts = std::max(s.max_attempts, attempts);
+    s.mean_attempts += static_cast<double>(attempts) / n;
     s.L.push_back(v.body.length_m);
     s.W.push_back(v.body.width_m);
     s.H.push_back(v.body.height_m);
@@ -197,11 +203,12 @@ Stats draw_class_uncached(int cls, int n, std::uint64_t seed) {
   return s;
 }
 
-// 300 draws per class, shared by the tests below.
-const Stats& draw_class(int cls) {
-  static std::map<int, Stats> cache;
-  auto it = cache.find(cls);
-  if (it == cache.end()) it = cache.emplace(cls, draw_class_uncached(cls, 300, 99)).first;
+// 300 draws per class and variety, shared by the tests below.
+const Stats& draw_class(int cls, Variety variety = Variety::Default) {
+  static std::map<std::pair<int, Variety>, Stats> cache;
+  const auto key = std::make_pair(cls, variety);
+  auto it = cache.find(key);
+  if (it == cache.end()) it = cache.emplace(key, draw_class_uncached(cls, 300, 99, variety)).first;
   return it->second;
 }
 
@@ -217,13 +224,17 @@ double sd(const std::vector<double>& x) {
   return std::sqrt(s / static_cast<double>(x.size()));
 }
 
-class ClassDims : public ::testing::TestWithParam<int> {};
+class ClassDims : public ::testing::TestWithParam<std::tuple<int, Variety>> {};
 
 TEST_P(ClassDims, InsideDocumentedRangesAndVaried) {
-  const int cls = GetParam();
+  const int cls = std::get<0>(GetParam());
+  const Variety variety = std::get<1>(GetParam());
   const ClassSpec& spec = class_spec(cls);
   ASSERT_STREQ(spec.name, kClassNames[cls]);
-  const Stats& s = draw_class(cls);
+  const Stats& s = draw_class(cls, variety);
+  // Redraws outside the ranges are rare: the distributions sit inside them.
+  EXPECT_LT(s.max_attempts, 50) << spec.name;
+  EXPECT_LT(s.mean_attempts, 1.5) << spec.name;
   auto check = [&](const std::vector<double>& x, const double r[2], const char* what, double min_rel_sd) {
     for (double v : x) {
       EXPECT_GE(v, r[0]) << spec.name << " " << what;
@@ -247,8 +258,34 @@ TEST_P(ClassDims, InsideDocumentedRangesAndVaried) {
   EXPECT_EQ(std::unique(L.begin(), L.end()) - L.begin(), static_cast<long>(L.size()));
 }
 
-INSTANTIATE_TEST_SUITE_P(AllClasses, ClassDims, ::testing::Range(0, 9),
-                         [](const ::testing::TestParamInfo<int>& i) { return std::string(kClassNames[i.param]); });
+INSTANTIATE_TEST_SUITE_P(AllClasses, ClassDims,
+                         ::testing::Combine(::testing::Range(0, 9), ::testing::Values(Variety::Default, Variety::Wide)),
+                         [](const ::testing::TestParamInfo<std::tuple<int, Variety>>& i) {
+                           return std::string(kClassNames[std::get<0>(i.param)]) + "_" + variety_name(std::get<1>(i.param));
+                         });
+
+// The wide variety adds the documented subtypes (docs/simulator.md, "Shape variety") and keeps
+// every default subtype family; the default variety never draws a wide-only subtype.
+TEST(ClassDims, WideVarietyAddsSubtypes) {
+  const std::map<int, std::vector<std::string>> wide_only = {
+      {1, {"intercity_coach", "urban_lowfloor_bus"}},
+      {2, {"curtainsider_truck", "tipper_truck", "bonneted_truck"}},
+      {3, {"offroad_jeep_softtop"}},
+      {4, {"microvan_cargo", "microvan_passenger", "large_van_highroof_cargo", "large_van_lowroof_passenger"}},
+      {5, {"hot_hatchback_5door", "city_hatchback_3door", "compact_hatchback_5door"}},
+      {6, {"double_cab_pickup_rollbar", "double_cab_pickup_rack"}},
+      {7, {"fastback_sedan"}},
+      {8, {"coupe_suv", "boxy_suv"}}};
+  for (const auto& [cls, names] : wide_only) {
+    const Stats& d = draw_class(cls);
+    const Stats& w = draw_class(cls, Variety::Wide);
+    EXPECT_GT(w.subtypes.size(), d.subtypes.size()) << kClassNames[cls];
+    for (const std::string& n : names) {
+      EXPECT_TRUE(w.subtypes.count(n)) << kClassNames[cls] << ": no " << n << " in 300 wide draws";
+      EXPECT_FALSE(d.subtypes.count(n)) << kClassNames[cls] << ": " << n << " in the default variety";
+    }
+  }
+}
 
 TEST(ClassDims, NeighbouringClassesOverlap) {
   auto range = [](const std::vector<double>& x) {

@@ -9,6 +9,11 @@ if(NOT TARGET avc_simcore)
   add_library(avc_simcore STATIC
     ${_sim_dir}/body.cpp
     ${_sim_dir}/vehicle_factory.cpp
+    ${_sim_dir}/vehicle_parts.cpp
+    ${_sim_dir}/vehicles_cars.cpp
+    ${_sim_dir}/vehicles_vans_pickups.cpp
+    ${_sim_dir}/vehicles_trucks_buses.cpp
+    ${_sim_dir}/vehicles_bikes.cpp
     ${_sim_dir}/motion.cpp
     ${_sim_dir}/scene.cpp
     ${_sim_dir}/scanner.cpp

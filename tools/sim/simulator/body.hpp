@@ -161,6 +161,8 @@ struct Body {
   double metal_gray = 150, cargo_gray = 120, cloth_gray = 90;
   int rim_spokes = 5;
   bool commercial_decals = false;
+  /// Multiplies the chance that a beam glints back from glass (1 = the default variety's glass).
+  double glass_reflect_scale = 1.0;
   /// Recomputes length/height/width bounds from the parts (after building).
   void finalize_bounds();
 };

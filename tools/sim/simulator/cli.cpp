@@ -31,6 +31,9 @@ const char* kCommonHelp =
     "  --chunk-bytes N       device->host bytes per recorded chunk (default 128)\n"
     "  --exposure-ms T       camera exposure (default 4)\n"
     "  --no-noise --no-dropouts --no-mixed-pixels   switch sensor effects off (tests)\n"
+    "  --variety V           default | wide: vehicle shape variety; wide also draws the\n"
+    "                        installation (mount height, survey error, noise, dropouts, lane\n"
+    "                        position) per dataset pass / per session (docs/simulator.md)\n"
     "  --quiet               no progress on stderr\n";
 
 void session_usage() {
@@ -107,7 +110,14 @@ int common_option(Args& a, SessionConfig* cfg, bool* angle_given) {
   std::string& e = a.error;
   double d;
   std::uint64_t u;
-  if (!std::strcmp(o, "--seed")) {
+  if (!std::strcmp(o, "--variety")) {
+    const char* v = a.value(o);
+    if (!v) return -1;
+    if (!parse_variety(v, &cfg->variety)) {
+      e = std::string("--variety: '") + v + "' is not default or wide";
+      return -1;
+    }
+  } else if (!std::strcmp(o, "--seed")) {
     if (!parse_u64(o, a.value(o), &u, &e)) return -1;
     cfg->seed = u;
   } else if (!std::strcmp(o, "--baud")) {
@@ -302,6 +312,10 @@ int session_main(int argc, char** argv) {
     return 2;
   }
   Progress prog(cfg.quiet);
+  if (cfg.variety == Variety::Wide) {
+    Rng ir(derive_seed(cfg.seed, 12));
+    draw_installation(&cfg, ir);
+  }
   SessionPlan plan = plan_session(cfg);
   if (!cfg.quiet) {
     std::fprintf(stderr, "[avc-sim] session: %d vehicles, %zu pedestrians, %.1f s, seed %llu, %u Bd, %.2f deg%s\n",
@@ -401,6 +415,10 @@ int dataset_main(int argc, char** argv) {
     Rng lr(derive_seed(cfg.seed, 11));
     cfg.lead_in_s = lr.uniform(1.5, 3.0);
     cfg.tail_s = lr.uniform(0.5, 1.5);
+    if (cfg.variety == Variety::Wide) {
+      Rng ir(derive_seed(cfg.seed, 12));
+      draw_installation(&cfg, ir);
+    }
     SessionPlan plan = plan_pass(cfg, classes[id], static_cast<int>(id));
     char name[32];
     std::snprintf(name, sizeof name, "v%05zu", id);
@@ -419,6 +437,7 @@ int dataset_main(int argc, char** argv) {
   index["vehicles"] = list;
   index["seed"] = base.seed;
   index["per_class"] = per_class;
+  if (base.variety != Variety::Default) index["variety"] = variety_name(base.variety);
   index["frames"] = base.frames;
   index["cloud_pcd"] = "ground-truth vehicle surface: x = -distance behind the front (front at 0), y = lane y, z up; noise-free, as the scanner's beams see it";
   const std::string ipath = out + "/index.json";

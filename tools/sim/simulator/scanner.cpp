@@ -185,7 +185,9 @@ std::uint16_t Lms200Model::measure(const Surf* s, Rng& r, ScanStats* st) const {
   }
   if (cfg_.dropouts) {
     const double p = smoothstep01((m - 0.25) / 0.75);
-    if (u_det >= p) {
+    // Extra dropouts (dust, spray, a dirty front screen): p scaled down; unchanged at 0.
+    const double p_det = cfg_.extra_dropout > 0.0 ? p * (1.0 - cfg_.extra_dropout) : p;
+    if (u_det >= p_det) {
       ++st->no_return;
       return 0x1FFF;
     }
@@ -283,7 +285,9 @@ void Lms200Model::simulate(std::uint64_t seed, std::uint64_t scan_index, double 
             // near-normal lobe); otherwise the beam goes through.
             const double c = std::max(ev.cos_inc, 1e-3);
             const double c2 = c * c, c4 = c2 * c2, c8 = c4 * c4, c16 = c8 * c8;
-            const double p_refl = 0.02 + 0.5 * c16 * c4;  // 0.02 + 0.5 cos^20
+            double p_refl = 0.02 + 0.5 * c16 * c4;  // 0.02 + 0.5 cos^20
+            const double gscale = objects[static_cast<std::size_t>(ev.object)]->body->glass_reflect_scale;
+            if (gscale != 1.0) p_refl *= gscale;
             if (g[std::min(layer, 3)] < p_refl) {
               out_s = Surf{true, ev.t, 3.0, true};
               done = true;

@@ -40,6 +40,7 @@ struct ScannerConfig {
   double divergence_rad = 0.0044;      ///< full beam divergence (spot ~ 4.4 mm per metre)
   double exit_spot_m = 0.012;          ///< spot diameter at the front screen
   int max_range_mm = 8183;             ///< mm mode, measuring mode 00: 13 range bits
+  double extra_dropout = 0.0;  ///< share of otherwise valid returns lost (dust, spray, dirty screen)
   bool mixed_pixels = true;
   bool dropouts = true;
   bool noise = true;

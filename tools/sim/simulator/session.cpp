@@ -191,7 +191,7 @@ void set_lateral(const SessionConfig& cfg, PlannedVehicle* pv, Rng& r) {
   const double room = std::max(0.0, 0.5 * (cfg.lane.width_m - b.width_m) - 0.05);
   const double lim = std::min(cfg.max_lane_offset_m, room);
   if (bike) pv->lane_offset_m = r.uniform(-lim, lim);
-  else pv->lane_offset_m = r.truncated(0.0, 0.22, -lim, lim);
+  else pv->lane_offset_m = r.truncated(0.0, cfg.lane_offset_sd_m, -lim, lim);
   pv->yaw_deg = r.truncated(0.0, bike ? 1.5 : 0.8, -cfg.max_yaw_deg, cfg.max_yaw_deg);
 }
 
@@ -220,7 +220,7 @@ SessionPlan plan_single(const SessionConfig& cfg, Vehicle vehicle, SpeedProfile 
 
 SessionPlan plan_pass(const SessionConfig& cfg, int cls, int id) {
   Rng vr(derive_seed(cfg.seed, kVehicleShape));
-  Vehicle v = make_vehicle(cls, vr);
+  Vehicle v = make_vehicle(cls, vr, nullptr, cfg.variety);
   Rng mr(derive_seed(cfg.seed, kVehicleMotion));
   const bool bicycle = v.subtype == "bicycle";
   SpeedProfile prof = draw_profile(cfg.motion, v.body.length_m, kUpstreamM, kDownstreamM, bicycle, mr);
@@ -245,7 +245,7 @@ SessionPlan plan_session(const SessionConfig& cfg) {
     const int cls = tr.weighted(cfg.class_weights.data(), 9);
     auto pv = std::make_unique<PlannedVehicle>();
     Rng vr(derive_seed(cfg.seed, kVehicleShape, static_cast<std::uint64_t>(i)));
-    pv->vehicle = make_vehicle(cls, vr);
+    pv->vehicle = make_vehicle(cls, vr, nullptr, cfg.variety);
     Rng mr(derive_seed(cfg.seed, kVehicleMotion, static_cast<std::uint64_t>(i)));
     const bool bicycle = pv->vehicle.subtype == "bicycle";
     SpeedProfile prof = draw_profile(cfg.motion, pv->vehicle.body.length_m, kUpstreamM,
@@ -319,11 +319,35 @@ SessionPlan plan_session(const SessionConfig& cfg) {
   return plan;
 }
 
+void draw_installation(SessionConfig* cfg, Rng& r) {
+  ScannerConfig& s = cfg->scanner;
+  s.height_m += r.uniform(-0.15, 0.15);  // pole / gantry heights differ between sites
+  s.lateral_m += r.uniform(-0.1, 0.1);
+  MountError& e = cfg->mount_error;      // survey error: +-1 cm height, a few tenths of a degree
+  e.height_m = r.truncated(0.0, 0.01, -0.03, 0.03);
+  e.roll_deg = r.truncated(0.0, 0.35, -1.0, 1.0);
+  e.pitch_deg = r.truncated(0.0, 0.35, -1.0, 1.0);
+  e.yaw_deg = r.truncated(0.0, 0.35, -1.0, 1.0);
+  s.noise_sigma_mm = r.uniform(3.5, 8.0);  // units and ageing; data sheet +-15 mm ~ 3 sigma
+  s.extra_dropout = r.uniform(0.0, 0.06);  // dust, spray, a dirty front screen
+  cfg->max_lane_offset_m = 0.9;
+  cfg->lane_offset_sd_m = 0.32;
+}
+
+ScannerConfig true_scanner(const SessionConfig& cfg) {
+  ScannerConfig s = cfg.scanner;
+  s.height_m += cfg.mount_error.height_m;
+  s.roll_deg += cfg.mount_error.roll_deg;
+  s.pitch_deg += cfg.mount_error.pitch_deg;
+  s.yaw_deg += cfg.mount_error.yaw_deg;
+  return s;
+}
+
 SessionResult run_session(const SessionConfig& cfg, SessionPlan& plan, ByteSink* serial,
                           ByteSink* frames, const ProgressFn& progress) {
   SessionResult res;
   invalidate_section_cache();
-  const ScannerConfig& sc = cfg.scanner;
+  const ScannerConfig sc = true_scanner(cfg);
   RecordingWriter rec(serial, cfg.init_preamble ? 9600u : sc.baud, true);
   SerialLink link(&rec, cfg.init_preamble ? 9600u : sc.baud, cfg.chunk_bytes);
   double t_on = 0.0;

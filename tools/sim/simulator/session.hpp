@@ -15,6 +15,13 @@
 
 namespace avc::sim {
 
+/// The true scanner mount minus the surveyed one that scene.json records (what the device is
+/// configured with): an installation's calibration error. Zero by default.
+struct MountError {
+  double height_m = 0.0, roll_deg = 0.0, pitch_deg = 0.0, yaw_deg = 0.0;
+  bool zero() const { return height_m == 0.0 && roll_deg == 0.0 && pitch_deg == 0.0 && yaw_deg == 0.0; }
+};
+
 struct SessionConfig {
   int vehicles = 10;
   std::uint64_t seed = 1;
@@ -33,7 +40,10 @@ struct SessionConfig {
   double p_tailgate = 0.25;       ///< share of vehicles following at 0.4-1.5 s
   double p_long_gap = 0.12;       ///< share of 8-40 s empty stretches
   double max_lane_offset_m = 0.6; ///< |lateral offset| of a vehicle's centre from the lane centre
+  double lane_offset_sd_m = 0.22; ///< sd of the (truncated normal) lateral offset, cars and larger
   double max_yaw_deg = 3.0;
+  Variety variety = Variety::Default;  ///< vehicle shape variety (vehicle_factory.hpp)
+  MountError mount_error;         ///< applied to the simulated scanner only (scene.json: surveyed)
   bool quiet = false;             ///< no progress on stderr
 };
 
@@ -87,6 +97,13 @@ SessionPlan plan_single(const SessionConfig& cfg, Vehicle vehicle, SpeedProfile 
 /// One dataset pass: a single vehicle of class `cls` (shape, motion and lane position drawn
 /// from cfg.seed), no pedestrians; its truth id is `id`.
 SessionPlan plan_pass(const SessionConfig& cfg, int cls, int id);
+
+/// Wide variety's installation draw (docs/simulator.md, "Shape variety"): the surveyed scanner
+/// height and lateral position, a calibration error (height, roll, pitch, yaw), range noise,
+/// extra dropouts and a wider lateral spread of the vehicle in the lane.
+void draw_installation(SessionConfig* cfg, Rng& r);
+/// The scanner as simulated: cfg.scanner with cfg.mount_error applied.
+ScannerConfig true_scanner(const SessionConfig& cfg);
 
 /// The standard upstream distance of every profile (m).
 inline constexpr double kUpstreamM = 40.0;

@@ -34,6 +34,7 @@ json scene_json(const SessionConfig& cfg, const SessionPlan& plan) {
       "src/avc/cloud/scanner_geometry.hpp: d0(theta) = (0, cos theta, -sin theta); d = Rz(yaw) Ry(pitch) Rx(roll) d0";
   sj["max_range_mm"] = s.max_range_mm;
   sj["range_noise_sigma_mm"] = s.noise_sigma_mm;
+  if (s.extra_dropout > 0.0) sj["extra_dropout"] = s.extra_dropout;
   json tj;
   tj["rotation_period_s"] = s.rotation_period_s;
   tj["rotations_per_scan"] = s.rotations_per_scan();
@@ -48,6 +49,13 @@ json scene_json(const SessionConfig& cfg, const SessionPlan& plan) {
   tj["bits_per_byte"] = 10;
   sj["timing"] = tj;
   j["scanner"] = sj;
+  if (cfg.variety != Variety::Default) j["variety"] = variety_name(cfg.variety);
+  if (!cfg.mount_error.zero()) {
+    const MountError& e = cfg.mount_error;
+    j["mount_error"] = {{"height_m", e.height_m}, {"roll_deg", e.roll_deg}, {"pitch_deg", e.pitch_deg},
+                        {"yaw_deg", e.yaw_deg},
+                        {"meaning", "simulated mount = scanner (the surveyed mount) + mount_error; not known to the device"}};
+  }
   json lj;
   lj["width_m"] = cfg.lane.width_m;
   lj["near_edge_m"] = cfg.lane.near_edge_m;

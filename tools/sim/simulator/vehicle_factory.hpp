@@ -31,9 +31,17 @@ struct Vehicle {
   Body body;
 };
 
+/// Shape variety (docs/simulator.md, "Shape variety"). Default: the subtypes and distributions
+/// the simulator always had (same bytes for the same seed). Wide: more subtypes per class,
+/// continuous body-shape parameters per subtype, roof equipment, glass reflectance.
+enum class Variety { Default, Wide };
+/// "default" / "wide"; nullptr for an unknown name.
+const char* variety_name(Variety v);
+bool parse_variety(const char* s, Variety* out);
+
 /// Draws a vehicle of class `cls` (0..8). Draws outside the class ranges are redrawn;
 /// `attempts` (optional) receives the number of draws it took.
-Vehicle make_vehicle(int cls, Rng& rng, int* attempts = nullptr);
+Vehicle make_vehicle(int cls, Rng& rng, int* attempts = nullptr, Variety variety = Variety::Default);
 
 /// A pedestrian (walking posture frozen at a random gait phase).
 Body make_pedestrian(Rng& rng);
