@@ -11,3 +11,8 @@ if(AVC_WITH_PCL AND NOT CMAKE_CROSSCOMPILING AND TARGET avc-model AND TARGET avc
   add_test(NAME model_compiler_test COMMAND ${CMAKE_CURRENT_LIST_DIR}/compiler_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
   set_tests_properties(model_compiler_test PROPERTIES TIMEOUT 900 LABELS "model;host;pcl")
 endif()
+# avc-model loso (leave-one-subtype-out and transfer tables) on a tiny wide-variety dataset.
+if(AVC_WITH_PCL AND NOT CMAKE_CROSSCOMPILING AND TARGET avc-model AND TARGET avc-sim)
+  add_test(NAME model_loso_test COMMAND ${CMAKE_CURRENT_LIST_DIR}/loso_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
+  set_tests_properties(model_loso_test PROPERTIES TIMEOUT 300 LABELS "model;host;pcl")
+endif()

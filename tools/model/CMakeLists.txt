@@ -9,7 +9,7 @@ target_include_directories(avc_model_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(avc_model_tools PUBLIC avc::bow avc::model avc::features avc::pcd avc::cloud avc::lms200 avc::rec)
 avc_set_target_defaults(avc_model_tools)
 
-add_executable(avc-model avc_model_main.cpp inspect.cpp compiler.cpp kmeans.cpp svm_train.cpp pcl_features.cpp)
+add_executable(avc-model avc_model_main.cpp inspect.cpp loso.cpp compiler.cpp kmeans.cpp svm_train.cpp pcl_features.cpp)
 target_link_libraries(avc-model PRIVATE avc_model_tools avc::pcl avc::liblinear)
 avc_set_target_defaults(avc-model)
 

@@ -356,13 +356,15 @@ int main(int argc, char** argv) {
   const char* usage =
       "usage: avc-model build --data DIR -o FILE.avcm [options]   (avc-model build --help)\n"
       "       avc-model inspect FILE.avcm\n"
-      "       avc-model verify --model FILE.avcm --data DIR [options]\n";
+      "       avc-model verify --model FILE.avcm --data DIR [options]\n"
+      "       avc-model loso --data DIR [--test DIR2] [options]   (avc-model loso --help)\n";
   if (argc < 2) return std::fputs(usage, stderr), 2;
   const std::string cmd = argv[1];
   try {
     if (cmd == "build") return avc::tools::build(argc - 1, argv + 1);
     if (cmd == "inspect") return avc::tools::inspect_main(argc - 1, argv + 1);
     if (cmd == "verify") return avc::tools::verify(argc - 1, argv + 1);
+    if (cmd == "loso") return avc::tools::loso_main(argc - 1, argv + 1);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "avc-model %s: %s\n", cmd.c_str(), e.what());
     return 1;

@@ -108,6 +108,8 @@ std::string build_model(const std::vector<Sample>& samples, const BuildOptions& 
 
 /// avc-model inspect: header, sections, sizes, parameters.
 int inspect_main(int argc, char** argv);
+/// avc-model loso: leave-one-subtype-out evaluation / transfer to another dataset (loso.cpp).
+int loso_main(int argc, char** argv);
 
 /// Writes bytes to a file. @return "" or the error.
 std::string write_file(const std::string& path, const std::vector<std::uint8_t>& bytes);

@@ -71,6 +71,7 @@ std::string read_dataset(const std::string& dir, Dataset* out) {
         return dir + "/index.json: vehicle " + v.dump() + " has no dir or an unknown class";
       }
       e.path = dir + "/" + e.name;
+      if (v.contains("subtype") && v["subtype"].is_string()) e.subtype = v["subtype"].get<std::string>();
       out->entries.push_back(e);
     }
     return "";

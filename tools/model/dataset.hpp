@@ -21,6 +21,7 @@ struct DatasetEntry {
   std::string path;      ///< session directory or PCD file
   int class_id = -1;     ///< avc::kClassNames index
   bool is_session = false;
+  std::string subtype;   ///< index.json's "subtype" ("" if none, and for PCD datasets)
 };
 
 struct Dataset {
