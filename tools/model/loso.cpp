@@ -38,10 +38,15 @@ const char* kLosoUsage =
     "  --restarts R              k-means restarts per model (default 1)\n"
     "  --c-grid a,b,...          C values for the one CV choice (default the build's grid)\n"
     "  --block-weights W|auto    as avc-model build (default 1:1:1)\n"
+    "  --base-subtypes           group subtypes by their base name: drop the equipment / body\n"
+    "                            suffixes (_3door _5door _softtop _canopy _rollbar _rack _passenger\n"
+    "                            _cargo _highroof _lowroof _bonneted), so that a held-out subtype's\n"
+    "                            variants are held out with it\n"
     "  --json FILE --md FILE     write the table as JSON / markdown\n";
 
 struct LosoArgs {
   std::string data, test, features = "core", cache, test_cache, json_path, md_path;
+  bool base_subtypes = false;
   BuildOptions build;
 };
 
@@ -62,6 +67,10 @@ int parse_args(int argc, char** argv, LosoArgs* a) {
   for (int i = 1; i < argc; ++i) {
     const std::string f = argv[i];
     if (f == "--help" || f == "-h") return std::fputs(kLosoUsage, stdout), 0;
+    if (f == "--base-subtypes") {
+      a->base_subtypes = true;
+      continue;
+    }
     if (i + 1 >= argc) return std::fprintf(stderr, "avc-model loso: %s needs a value (or is unknown)\n%s", f.c_str(), kLosoUsage), 2;
     const std::string v = argv[++i];
     try {
@@ -185,14 +194,32 @@ std::string fix_hyperparameters(const std::vector<Sample>& samples, const cloud:
   return "";
 }
 
-std::string subtype_of(const DatasetEntry& e) { return e.subtype.empty() ? "(none)" : e.subtype; }
+/// The row name of a vehicle: its subtype, or with `base` its base subtype (suffixes dropped).
+std::string subtype_of(const DatasetEntry& e, bool base) {
+  if (e.subtype.empty()) return "(none)";
+  std::string s = e.subtype;
+  if (!base) return s;
+  static const char* const kSuffixes[] = {"_3door", "_5door", "_softtop", "_canopy", "_rollbar", "_rack",
+                                          "_passenger", "_cargo", "_highroof", "_lowroof", "_bonneted"};
+  for (bool again = true; again;) {
+    again = false;
+    for (const char* suf : kSuffixes) {
+      const std::string x = suf;
+      if (s.size() > x.size() && s.compare(s.size() - x.size(), x.size(), x) == 0) {
+        s.resize(s.size() - x.size());
+        again = true;
+      }
+    }
+  }
+  return s;
+}
 
 /// Leave-one-subtype-out rows.
 std::string run_loso(const Dataset& ds, const std::vector<Sample>& samples, const BuildOptions& opt,
-                     const cloud::FrontEndConfig& fe, std::vector<Row>* rows) {
+                     const cloud::FrontEndConfig& fe, bool base, std::vector<Row>* rows) {
   std::map<int, std::set<std::string>> subtypes;
   for (std::size_t i = 0; i < samples.size(); ++i)
-    if (samples[i].ok) subtypes[ds.entries[i].class_id].insert(subtype_of(ds.entries[i]));
+    if (samples[i].ok) subtypes[ds.entries[i].class_id].insert(subtype_of(ds.entries[i], base));
   std::size_t folds = 0, done = 0;
   for (const auto& [cls, set] : subtypes) folds += set.size() >= 2 ? set.size() : 0;
   for (const auto& [cls, set] : subtypes) {
@@ -202,7 +229,7 @@ std::string run_loso(const Dataset& ds, const std::vector<Sample>& samples, cons
       std::vector<std::size_t> test_idx;
       for (std::size_t i = 0; i < samples.size(); ++i) {
         if (!samples[i].ok) continue;
-        const bool out = ds.entries[i].class_id == cls && subtype_of(ds.entries[i]) == held;
+        const bool out = ds.entries[i].class_id == cls && subtype_of(ds.entries[i], base) == held;
         if (out) test_idx.push_back(i);
         else train_set.push_back(&samples[i]);
       }
@@ -221,7 +248,7 @@ std::string run_loso(const Dataset& ds, const std::vector<Sample>& samples, cons
 
 /// Train on all of `train_samples`, test on every vehicle of `test`, one row per subtype.
 std::string run_transfer(const std::vector<Sample>& train_samples, const Dataset& test, const std::vector<Sample>& test_samples,
-                         const BuildOptions& opt, const cloud::FrontEndConfig& fe, std::vector<Row>* rows) {
+                         const BuildOptions& opt, const cloud::FrontEndConfig& fe, bool base, std::vector<Row>* rows) {
   std::vector<const Sample*> all;
   for (const Sample& s : train_samples)
     if (s.ok) all.push_back(&s);
@@ -231,7 +258,7 @@ std::string run_transfer(const std::vector<Sample>& train_samples, const Dataset
   std::map<std::pair<int, std::string>, Tally> by;
   for (std::size_t i = 0; i < test_samples.size(); ++i) {
     const DatasetEntry& e = test.entries[i];
-    by[{e.class_id, subtype_of(e)}].add(e.class_id, predict(t, test_samples[i]));  // failures count as no decision
+    by[{e.class_id, subtype_of(e, base)}].add(e.class_id, predict(t, test_samples[i]));  // failures count as no decision
   }
   for (auto& [k, tally] : by) rows->push_back(Row{k.first, k.second, tally, all.size()});
   return "";
@@ -288,7 +315,7 @@ int report(const LosoArgs& a, const std::vector<Row>& rows) {
   md += line;
   const BuildOptions& o = a.build;
   const nlohmann::json j = {{"mode", mode}, {"data", a.data}, {"test", a.test}, {"features", a.features}, {"vocab", o.vocab},
-                            {"seed", o.seed}, {"c", o.c_grid.empty() ? 0.0 : o.c_grid[0]}, {"block_weights", o.block_weights},
+                            {"seed", o.seed}, {"base_subtypes", a.base_subtypes}, {"c", o.c_grid.empty() ? 0.0 : o.c_grid[0]}, {"block_weights", o.block_weights},
                             {"subtypes", jrows}, {"classes", jclasses}, {"macro_recall", macro}};
   for (const auto& [path, text] : {std::pair{a.json_path, j.dump(1) + "\n"}, std::pair{a.md_path, md}}) {
     if (path.empty()) continue;
@@ -317,12 +344,12 @@ int loso_main(int argc, char** argv) {
   if (!err.empty()) return std::fprintf(stderr, "avc-model loso: %s\n", err.c_str()), 1;
   std::vector<Row> rows;
   if (a.test.empty()) {
-    err = run_loso(ds, samples, a.build, fe, &rows);
+    err = run_loso(ds, samples, a.build, fe, a.base_subtypes, &rows);
   } else {
     Dataset test;
     std::vector<Sample> test_samples;
     err = dataset_samples(a.test, a.features, a.test_cache, &test, &test_samples);
-    if (err.empty()) err = run_transfer(samples, test, test_samples, a.build, fe, &rows);
+    if (err.empty()) err = run_transfer(samples, test, test_samples, a.build, fe, a.base_subtypes, &rows);
   }
   if (!err.empty()) return std::fprintf(stderr, "avc-model loso: %s\n", err.c_str()), 1;
   return report(a, rows);
