@@ -73,6 +73,114 @@ Part truck_cab(double cab_len, double W, double H, double bottom, double fo, dou
   return p;
 }
 
+enum class TruckBody { Box, Flatbed, Tanker, Dump, Curtain, Tipper };
+
+/// Where a truck's body goes: from body0 to L, half-width hw, floor at floor_h, on rails whose
+/// top is rail_top, behind a cab cab_len long and cab_h high.
+struct TruckFrame {
+  double body0, L, hw, floor_h, rail_top, cab_h, cab_len;
+};
+
+/// The body of one kind on the frame; names the subtype; *Hb is the body height (a flatbed's
+/// load sets it).
+void add_truck_body(TruckBody body, const TruckFrame& f, Rng& r, Wide* wide, Vehicle& v, double* Hb_io) {
+  Body& b = v.body;
+  const double body0 = f.body0, L = f.L, hw = f.hw, floor_h = f.floor_h, rail_top = f.rail_top, cab_h = f.cab_h,
+               cab_len = f.cab_len;
+  double& Hb = *Hb_io;
+  switch (body) {
+    case TruckBody::Box: {
+      v.subtype = "box_truck";
+      Part bx = box(body0, L, -hw, hw, floor_h, Hb, Material::Metal, r.uniform(0.01, 0.04));
+      b.parts.push_back(bx);
+      b.parts.push_back(box(body0, L - 0.05, -hw + 0.05, hw - 0.05, rail_top - 0.02, floor_h, Material::Metal));
+      b.commercial_decals = r.chance(0.6);
+      if (r.chance(0.25)) {  // refrigeration unit on the front wall
+        b.parts.push_back(box(body0 - 0.02, body0 + 0.01, -0.6, 0.6, Hb - 0.7, Hb - 0.1, Material::Metal));
+      }
+      break;
+    }
+    case TruckBody::Flatbed: {
+      v.subtype = "stake_truck";
+      const double deck = floor_h;
+      b.parts.push_back(box(body0, L, -hw, hw, deck - 0.12, deck, Material::Cargo));
+      const double wall_h = r.uniform(0.45, std::min(1.4, Hb - deck - 0.05));
+      const int slats = r.range(2, 4);
+      const double slat_h = wall_h / (2.0 * slats - 1.0);
+      for (int i = 0; i < slats; ++i) {
+        const double w0 = deck + 0.1 + 2.0 * i * slat_h;
+        b.parts.push_back(box(body0, L, -hw, -hw + 0.05, w0, w0 + slat_h, Material::Cargo));
+        b.parts.push_back(box(body0, L, hw - 0.05, hw, w0, w0 + slat_h, Material::Cargo));
+      }
+      b.parts.push_back(box(body0, body0 + 0.06, -hw, hw, deck, deck + wall_h + 0.1, Material::Cargo));
+      b.parts.push_back(box(L - 0.06, L, -hw, hw, deck, deck + wall_h * 0.7, Material::Cargo));
+      double top = std::max(deck + wall_h + 0.1, cab_h);
+      if (r.chance(0.65)) {  // load
+        const int n = r.range(1, 5);
+        for (int i = 0; i < n; ++i) {
+          const double len = r.uniform(0.4, 1.6), wid = r.uniform(0.4, 2.0 * hw - 0.2);
+          const double ht = r.uniform(0.3, std::max(0.31, std::min(1.8, 3.95 - deck)));
+          const double u0 = r.uniform(body0 + 0.1, std::max(body0 + 0.11, L - len - 0.1));
+          const double v0 = r.uniform(-hw + 0.06, std::max(-hw + 0.07, hw - 0.06 - wid));
+          b.parts.push_back(box(u0, u0 + len, v0, v0 + wid, deck, deck + ht, Material::Cargo, 0.03));
+          top = std::max(top, deck + ht);
+        }
+      }
+      Hb = std::min(top, 4.0);
+      break;
+    }
+    case TruckBody::Tanker: {
+      v.subtype = "tanker_truck";
+      const double rw = std::min(r.uniform(0.55, 0.9), 0.5 * (Hb - rail_top));
+      b.parts.push_back(cylinder_u(body0 + 0.05, L - 0.15, 0.0, rail_top + rw, hw - 0.03, rw, Material::Metal));
+      b.parts.push_back(box(body0 + 0.4, L - 0.5, -0.25, 0.25, rail_top + 2 * rw - 0.02, rail_top + 2 * rw + 0.06, Material::Metal));
+      break;
+    }
+    case TruckBody::Dump: {
+      v.subtype = "dump_truck";
+      const double wall_h = r.uniform(0.6, 1.1);
+      const double top = std::min(floor_h + wall_h, 3.9);
+      b.parts.push_back(box(body0, L, -hw, hw, floor_h - 0.15, floor_h, Material::Metal));
+      b.parts.push_back(box(body0, L, -hw, -hw + 0.08, floor_h, top, Material::Metal));
+      b.parts.push_back(box(body0, L, hw - 0.08, hw, floor_h, top, Material::Metal));
+      b.parts.push_back(box(body0, body0 + 0.1, -hw, hw, floor_h, top + 0.2, Material::Metal));
+      b.parts.push_back(box(L - 0.08, L, -hw, hw, floor_h, top, Material::Metal));
+      if (r.chance(0.5))
+        b.parts.push_back(box(body0 + 0.1, L - 0.08, -hw + 0.08, hw - 0.08, floor_h,
+                              floor_h + r.uniform(0.2, wall_h + 0.15), Material::Cargo, 0.3));
+      break;
+    }
+    case TruckBody::Curtain: {
+      v.subtype = "curtainsider_truck";
+      b.parts.push_back(box(body0, L, -hw, hw, Hb - 0.12, Hb, Material::Metal, 0.02));  // roof
+      b.parts.push_back(box(body0, L, -hw + 0.01, hw - 0.01, floor_h, Hb - 0.12, Material::Cloth));
+      b.parts.push_back(box(body0, body0 + 0.08, -hw, hw, floor_h, Hb, Material::Metal));
+      b.parts.push_back(box(body0, L - 0.05, -hw, hw, floor_h - 0.15, floor_h, Material::Metal));
+      b.commercial_decals = wide->chance(0.5);
+      break;
+    }
+    case TruckBody::Tipper: {
+      v.subtype = "tipper_truck";
+      const double wall_h = wide->u(0.9, 1.5);
+      const double top = std::min(floor_h + wall_h, 3.9);
+      b.parts.push_back(box(body0, L, -hw, hw, floor_h - 0.2, floor_h, Material::Metal));
+      b.parts.push_back(box(body0, L, -hw, -hw + 0.1, floor_h, top, Material::Metal));
+      b.parts.push_back(box(body0, L, hw - 0.1, hw, floor_h, top, Material::Metal));
+      b.parts.push_back(box(L - 0.1, L, -hw, hw, floor_h + 0.1, top, Material::Metal));
+      // Cab guard: the front wall continues forward over the cab roof.
+      const double guard = std::min(top + 0.1, 3.98);
+      if (guard > cab_h + 0.05)
+        b.parts.push_back(box(std::max(0.3, cab_len - wide->u(0.4, 0.9)), body0 + 0.12, -hw + 0.05, hw - 0.05,
+                              guard - 0.06, guard, Material::Metal));
+      b.parts.push_back(box(body0, body0 + 0.12, -hw, hw, floor_h, guard, Material::Metal));
+      if (wide->chance(0.6))
+        b.parts.push_back(box(body0 + 0.12, L - 0.1, -hw + 0.1, hw - 0.1, floor_h,
+                              floor_h + wide->u(0.3, wall_h + 0.2), Material::Cargo, 0.4));
+      break;
+    }
+  }
+}
+
 }  // namespace
 
 Vehicle make_truck(Rng& r, Wide* wide) {
@@ -111,13 +219,12 @@ Vehicle make_truck(Rng& r, Wide* wide) {
     cl = r.uniform(0.24, 0.30);
   }
   const double tb = r.uniform();
-  enum { BoxBody, Flatbed, Tanker, Dump, Curtain, Tipper } body =
-      tb < 0.5 ? BoxBody : (tb < 0.8 ? Flatbed : (tb < 0.88 ? Tanker : Dump));
+  TruckBody body = tb < 0.5 ? TruckBody::Box : (tb < 0.8 ? TruckBody::Flatbed : (tb < 0.88 ? TruckBody::Tanker : TruckBody::Dump));
   // Wide variety: curtain-siders and tippers (high-sided, with a cab guard), more bonneted cabs.
   if (wide) {
     const double x = wide->rng.uniform();
-    if (x < 0.15) body = Curtain;
-    else if (x < 0.27) body = Tipper;
+    if (x < 0.15) body = TruckBody::Curtain;
+    else if (x < 0.27) body = TruckBody::Tipper;
   }
   const bool conventional = r.chance(size == 2 ? 0.1 : 0.15) || (wide && wide->chance(0.12));
   if (wide) R *= wide->u(0.95, 1.05);
@@ -163,99 +270,9 @@ Vehicle make_truck(Rng& r, Wide* wide) {
   b.parts.push_back(box(L - 0.18, L - 0.08, -0.5 * W + 0.15, 0.5 * W - 0.15, cl + 0.22, cl + 0.35, Material::Metal));
   const double body0 = cab_len + r.uniform(0.05, 0.3);
   const double hw = 0.5 * W;
-  switch (body) {
-    case BoxBody: {
-      v.subtype = "box_truck";
-      Part bx = box(body0, L, -hw, hw, floor_h, Hb, Material::Metal, r.uniform(0.01, 0.04));
-      b.parts.push_back(bx);
-      b.parts.push_back(box(body0, L - 0.05, -hw + 0.05, hw - 0.05, rail_top - 0.02, floor_h, Material::Metal));
-      b.commercial_decals = r.chance(0.6);
-      if (r.chance(0.25)) {  // refrigeration unit on the front wall
-        b.parts.push_back(box(body0 - 0.02, body0 + 0.01, -0.6, 0.6, Hb - 0.7, Hb - 0.1, Material::Metal));
-      }
-      break;
-    }
-    case Flatbed: {
-      v.subtype = "stake_truck";
-      const double deck = floor_h;
-      b.parts.push_back(box(body0, L, -hw, hw, deck - 0.12, deck, Material::Cargo));
-      const double wall_h = r.uniform(0.45, std::min(1.4, Hb - deck - 0.05));
-      const int slats = r.range(2, 4);
-      const double slat_h = wall_h / (2.0 * slats - 1.0);
-      for (int i = 0; i < slats; ++i) {
-        const double w0 = deck + 0.1 + 2.0 * i * slat_h;
-        b.parts.push_back(box(body0, L, -hw, -hw + 0.05, w0, w0 + slat_h, Material::Cargo));
-        b.parts.push_back(box(body0, L, hw - 0.05, hw, w0, w0 + slat_h, Material::Cargo));
-      }
-      b.parts.push_back(box(body0, body0 + 0.06, -hw, hw, deck, deck + wall_h + 0.1, Material::Cargo));
-      b.parts.push_back(box(L - 0.06, L, -hw, hw, deck, deck + wall_h * 0.7, Material::Cargo));
-      double top = std::max(deck + wall_h + 0.1, cab_h);
-      if (r.chance(0.65)) {  // load
-        const int n = r.range(1, 5);
-        for (int i = 0; i < n; ++i) {
-          const double len = r.uniform(0.4, 1.6), wid = r.uniform(0.4, 2.0 * hw - 0.2);
-          const double ht = r.uniform(0.3, std::max(0.31, std::min(1.8, 3.95 - deck)));
-          const double u0 = r.uniform(body0 + 0.1, std::max(body0 + 0.11, L - len - 0.1));
-          const double v0 = r.uniform(-hw + 0.06, std::max(-hw + 0.07, hw - 0.06 - wid));
-          b.parts.push_back(box(u0, u0 + len, v0, v0 + wid, deck, deck + ht, Material::Cargo, 0.03));
-          top = std::max(top, deck + ht);
-        }
-      }
-      Hb = std::min(top, 4.0);
-      break;
-    }
-    case Tanker: {
-      v.subtype = "tanker_truck";
-      const double rw = std::min(r.uniform(0.55, 0.9), 0.5 * (Hb - rail_top));
-      b.parts.push_back(cylinder_u(body0 + 0.05, L - 0.15, 0.0, rail_top + rw, hw - 0.03, rw, Material::Metal));
-      b.parts.push_back(box(body0 + 0.4, L - 0.5, -0.25, 0.25, rail_top + 2 * rw - 0.02, rail_top + 2 * rw + 0.06, Material::Metal));
-      break;
-    }
-    case Dump: {
-      v.subtype = "dump_truck";
-      const double wall_h = r.uniform(0.6, 1.1);
-      const double top = std::min(floor_h + wall_h, 3.9);
-      b.parts.push_back(box(body0, L, -hw, hw, floor_h - 0.15, floor_h, Material::Metal));
-      b.parts.push_back(box(body0, L, -hw, -hw + 0.08, floor_h, top, Material::Metal));
-      b.parts.push_back(box(body0, L, hw - 0.08, hw, floor_h, top, Material::Metal));
-      b.parts.push_back(box(body0, body0 + 0.1, -hw, hw, floor_h, top + 0.2, Material::Metal));
-      b.parts.push_back(box(L - 0.08, L, -hw, hw, floor_h, top, Material::Metal));
-      if (r.chance(0.5))
-        b.parts.push_back(box(body0 + 0.1, L - 0.08, -hw + 0.08, hw - 0.08, floor_h,
-                              floor_h + r.uniform(0.2, wall_h + 0.15), Material::Cargo, 0.3));
-      break;
-    }
-    case Curtain: {
-      v.subtype = "curtainsider_truck";
-      b.parts.push_back(box(body0, L, -hw, hw, Hb - 0.12, Hb, Material::Metal, 0.02));  // roof
-      b.parts.push_back(box(body0, L, -hw + 0.01, hw - 0.01, floor_h, Hb - 0.12, Material::Cloth));
-      b.parts.push_back(box(body0, body0 + 0.08, -hw, hw, floor_h, Hb, Material::Metal));
-      b.parts.push_back(box(body0, L - 0.05, -hw, hw, floor_h - 0.15, floor_h, Material::Metal));
-      b.commercial_decals = wide->chance(0.5);
-      break;
-    }
-    case Tipper: {
-      v.subtype = "tipper_truck";
-      const double wall_h = wide->u(0.9, 1.5);
-      const double top = std::min(floor_h + wall_h, 3.9);
-      b.parts.push_back(box(body0, L, -hw, hw, floor_h - 0.2, floor_h, Material::Metal));
-      b.parts.push_back(box(body0, L, -hw, -hw + 0.1, floor_h, top, Material::Metal));
-      b.parts.push_back(box(body0, L, hw - 0.1, hw, floor_h, top, Material::Metal));
-      b.parts.push_back(box(L - 0.1, L, -hw, hw, floor_h + 0.1, top, Material::Metal));
-      // Cab guard: the front wall continues forward over the cab roof.
-      const double guard = std::min(top + 0.1, 3.98);
-      if (guard > cab_h + 0.05)
-        b.parts.push_back(box(std::max(0.3, cab_len - wide->u(0.4, 0.9)), body0 + 0.12, -hw + 0.05, hw - 0.05,
-                              guard - 0.06, guard, Material::Metal));
-      b.parts.push_back(box(body0, body0 + 0.12, -hw, hw, floor_h, guard, Material::Metal));
-      if (wide->chance(0.6))
-        b.parts.push_back(box(body0 + 0.12, L - 0.1, -hw + 0.1, hw - 0.1, floor_h,
-                              floor_h + wide->u(0.3, wall_h + 0.2), Material::Cargo, 0.4));
-      break;
-    }
-  }
+  add_truck_body(body, TruckFrame{body0, L, hw, floor_h, rail_top, cab_h, cab_len}, r, wide, v, &Hb);
   if (wide && conventional) v.subtype = "bonneted_truck";
-  if (wide && body == BoxBody && !conventional && Hb > cab_h + 0.3 && wide->chance(0.35)) {
+  if (wide && body == TruckBody::Box && !conventional && Hb > cab_h + 0.3 && wide->chance(0.35)) {
     // Roof deflector: from the cab roof up towards the box's top.
     const double top = std::min(Hb - wide->u(0.0, 0.15), cab_h + 0.8);
     b.parts.push_back(prism({{cab_len - 1.0, cab_h - 0.02}, {cab_len - 0.1, cab_h - 0.02},
@@ -271,7 +288,7 @@ Vehicle make_truck(Rng& r, Wide* wide) {
   add_cabin(b, r, (conventional ? hood_len : 0.1), (conventional ? hood_len : 0.0) + 0.95, -1.0,
             0.5 * W_cab - 0.08, 0.6, conventional ? 1.5 : 1.35, std::min(cab_h, Hb), 1);
   v.colour = cab_paint.name;
-  b.metal_gray = body == BoxBody ? r.uniform(150, 225) : r.uniform(90, 190);
+  b.metal_gray = body == TruckBody::Box ? r.uniform(150, 225) : r.uniform(90, 190);
   return v;
 }
 
