@@ -226,8 +226,9 @@ TEST(Sensor, MixedPixelsAtDepthEdges) {
   EXPECT_LE(without, 2);
 }
 
-int box_no_returns(double rho, double gloss) {
+int box_no_returns(double rho, double gloss, double extra_dropout = 0.0, int* beams = nullptr) {
   SessionConfig cfg = quiet_config();
+  cfg.scanner.extra_dropout = extra_dropout;
   Vehicle veh;
   veh.cls = 7;
   veh.body = make_test_box(4.0, 1.8, 1.45, 0.3, rho);
@@ -245,9 +246,68 @@ int box_no_returns(double rho, double gloss) {
       double p[3];
       if (!model.ideal_body_hit(veh.body, i, 2.0, cfg.lane.centre_y(), p)) continue;
       none += s.scan.raw[static_cast<std::size_t>(i)] == 0x1FFF;
+      if (beams) ++*beams;
     }
   }
   return none;
+}
+
+// --variety wide's extra dropouts: a share of the otherwise valid returns of a white box is lost.
+TEST(Sensor, ExtraDropoutsRemoveTheirShare) {
+  int beams = 0;
+  const int none = box_no_returns(0.7, 1.0, 0.3, &beams);
+  ASSERT_GT(beams, 500);
+  const double share = static_cast<double>(none) / beams;
+  EXPECT_GT(share, 0.25);
+  EXPECT_LT(share, 0.35);
+}
+
+// --variety wide's installation draw stays inside the ranges docs/simulator.md gives, and the
+// simulated scanner is the surveyed one plus the (unrecorded) mount error.
+TEST(Installation, DrawsInsideDocumentedRanges) {
+  double sum2 = 0.0;
+  const int n = 400;
+  for (int i = 0; i < n; ++i) {
+    SessionConfig cfg;
+    Rng r(derive_seed(31, static_cast<std::uint64_t>(i)));
+    draw_installation(&cfg, r);
+    const ScannerConfig& s = cfg.scanner;
+    const MountError& e = cfg.mount_error;
+    EXPECT_GE(s.height_m, 2.60);
+    EXPECT_LE(s.height_m, 2.90);
+    EXPECT_LE(std::fabs(s.lateral_m), 0.10);
+    EXPECT_LE(std::fabs(e.height_m), 0.03);
+    for (double a : {e.roll_deg, e.pitch_deg, e.yaw_deg}) EXPECT_LE(std::fabs(a), 1.0);
+    sum2 += e.roll_deg * e.roll_deg;
+    EXPECT_GE(s.noise_sigma_mm, 3.5);
+    EXPECT_LE(s.noise_sigma_mm, 8.0);
+    EXPECT_GE(s.extra_dropout, 0.0);
+    EXPECT_LE(s.extra_dropout, 0.06);
+    EXPECT_LE(cfg.max_lane_offset_m, 0.9);
+    const ScannerConfig t = true_scanner(cfg);
+    EXPECT_EQ(t.height_m, s.height_m + e.height_m);
+    EXPECT_EQ(t.roll_deg, s.roll_deg + e.roll_deg);
+    EXPECT_EQ(t.pitch_deg, s.pitch_deg + e.pitch_deg);
+    EXPECT_EQ(t.yaw_deg, s.yaw_deg + e.yaw_deg);
+  }
+  const double sd = std::sqrt(sum2 / n);  // N(0, 0.35 deg) truncated at 1 deg
+  EXPECT_GT(sd, 0.28);
+  EXPECT_LT(sd, 0.40);
+}
+
+// The mount error moves what the scanner measures (run_session simulates true_scanner).
+TEST(Installation, MountErrorChangesTheMeasurements) {
+  SessionConfig cfg = quiet_config();
+  Vehicle veh;
+  veh.cls = 7;
+  veh.body = make_test_box(4.0, 1.8, 1.45, 0.3, 0.7);
+  SessionPlan a = plan_single(cfg, veh, constant_speed(5.0), 0.0, 0.0);
+  const auto bytes_a = test::run_to_memory(cfg, a);
+  cfg.mount_error.roll_deg = 1.0;
+  SessionPlan b = plan_single(cfg, veh, constant_speed(5.0), 0.0, 0.0);
+  const auto bytes_b = test::run_to_memory(cfg, b);
+  ASSERT_EQ(bytes_a.size(), bytes_b.size());
+  EXPECT_NE(bytes_a, bytes_b);
 }
 
 TEST(Sensor, DarkGlossyPaintDropsOut) {
