@@ -22,12 +22,13 @@ struct Wide {
   bool chance(double p) { return rng.chance(p); }
 };
 
-/// A subtype row of a wide-variety data table: truncated normals (mean, sd, lo, hi) of the
-/// overall dimensions, the wheelbase as a fraction of the length (clamped), the wheel radius.
+/// A truncated normal (mean, sd, lo, hi).
 struct Dist {
   double mean, sd, lo, hi;
   double draw(Rng& r) const { return tn(r, mean, sd, lo, hi); }
 };
+/// A subtype's row of its family's data table (default and wide-only subtypes): the overall
+/// dimensions, the wheelbase as a fraction of the length (clamped), the wheel radius.
 struct SubtypeRow {
   const char* name;
   double t_max;  ///< the row is drawn for a class draw t < t_max (rows in order; shares = steps)
