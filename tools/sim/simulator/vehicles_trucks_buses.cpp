@@ -181,6 +181,64 @@ void add_truck_body(TruckBody body, const TruckFrame& f, Rng& r, Wide* wide, Veh
   }
 }
 
+enum class BusKind { Urban, Coach };
+
+// Wide variety: the big buses as urban low-floor buses or intercity coaches (high floor, high
+// beltline, raked windscreen); bonneted minibuses named apart. EU 97/27/EC limits.
+BusKind wide_bus_kind(Wide* wide, bool mini, bool hooded, Vehicle* v, double* H, double* cl, double* R) {
+  BusKind big = BusKind::Urban;
+  if (!wide) return big;
+  if (mini) {
+    if (hooded) v->subtype = "minibus_bonneted";
+  } else if (wide->chance(0.5)) {
+    big = BusKind::Coach;
+    v->subtype = "intercity_coach";
+    *H = tn(wide->rng, 3.48, 0.1, 3.30, 3.62);
+    *cl = wide->u(0.26, 0.33);
+  } else {
+    v->subtype = "urban_lowfloor_bus";
+    *H = tn(wide->rng, 3.05, 0.1, 2.90, 3.30);
+    *cl = wide->u(0.19, 0.25);
+  }
+  *R *= wide->u(0.96, 1.04);
+  return big;
+}
+
+// Roof pods (wide, urban buses), an air-conditioning unit or a luggage rack.
+void add_bus_roof(Body& b, Rng& r, Wide* wide, bool mini, BusKind big, double L, double H, double hw) {
+  if (wide && !mini && big == BusKind::Urban && wide->chance(0.6)) {  // CNG tanks, batteries, AC
+    const double ul = wide->u(2.0, 0.6 * L);
+    const double u0 = wide->u(0.1 * L, 0.35 * L);
+    b.parts.push_back(box(u0, u0 + ul, -hw + 0.25, hw - 0.25, H - 0.06, H + wide->u(0.2, 0.34), Material::Paint, 0.1));
+  } else if (r.chance(0.5)) {  // roof air-conditioning unit
+    const double ul = r.uniform(1.5, 3.0);
+    const double u0 = r.uniform(0.15 * L, 0.5 * L);
+    b.parts.push_back(box(u0, u0 + ul, -0.8, 0.8, H - 0.06, H + r.uniform(0.12, 0.22), Material::Paint, 0.06));
+  } else if (!mini && r.chance(0.2)) {  // luggage rack
+    b.parts.push_back(box(0.3 * L, 0.8 * L, -hw + 0.2, hw - 0.2, H - 0.04, H + 0.12, Material::Metal));
+  }
+}
+
+// Mirrors, and the seat rows and passengers behind the windows.
+void add_bus_cabin(Body& b, Rng& r, double L, double hw, double belt) {
+  {
+    const double mw = r.uniform(1.7, 2.2);
+    const double reach = r.uniform(0.2, 0.35);
+    const double mh = r.uniform(0.3, 0.45);
+    add_mirrors(b, 0.05, hw, mw, reach, mh, Material::Trim);
+  }
+  b.parts.push_back(interior_box(0.1, 0.8, -hw + 0.1, hw - 0.1, belt - 0.3, belt + 0.05, Material::Interior));
+  for (double u = 1.6; u < L - 0.8; u += r.uniform(0.75, 0.9)) {
+    b.parts.push_back(interior_box(u, u + 0.1, -hw + 0.12, -0.25, 0.9, belt + 0.4, Material::Interior));
+    b.parts.push_back(interior_box(u, u + 0.1, 0.25, hw - 0.12, 0.9, belt + 0.4, Material::Interior));
+    if (r.chance(0.35))
+      b.parts.push_back(ellipsoid(u - 0.1, -hw + 0.45, belt + r.uniform(0.45, 0.6), 0.1, 0.08, 0.115, Material::Skin, true));
+    if (r.chance(0.35))
+      b.parts.push_back(ellipsoid(u - 0.1, hw - 0.45, belt + r.uniform(0.45, 0.6), 0.1, 0.08, 0.115, Material::Skin, true));
+  }
+  b.parts.push_back(ellipsoid(0.95, 0.5, belt + 0.45, 0.1, 0.08, 0.115, Material::Skin, true));  // driver
+}
+
 }  // namespace
 
 Vehicle make_truck(Rng& r, Wide* wide) {
@@ -319,24 +377,7 @@ Vehicle make_bus(Rng& r, Wide* wide) {
   }
   if (fo + wb > L - 1.2) wb = L - 1.2 - fo;
   const bool hooded = mini && r.chance(0.25);
-  // Wide variety: the big buses as urban low-floor buses or intercity coaches (high floor,
-  // high beltline, raked windscreen); bonneted minibuses named apart. EU 97/27/EC limits.
-  enum { Urban, Coach } big = Urban;
-  if (wide) {
-    if (mini) {
-      if (hooded) v.subtype = "minibus_bonneted";
-    } else if (wide->chance(0.5)) {
-      big = Coach;
-      v.subtype = "intercity_coach";
-      H = tn(wide->rng, 3.48, 0.1, 3.30, 3.62);
-      cl = wide->u(0.26, 0.33);
-    } else {
-      v.subtype = "urban_lowfloor_bus";
-      H = tn(wide->rng, 3.05, 0.1, 2.90, 3.30);
-      cl = wide->u(0.19, 0.25);
-    }
-    R *= wide->u(0.96, 1.04);
-  }
+  const BusKind big = wide_bus_kind(wide, mini, hooded, &v, &H, &cl, &R);
   Paint paint = draw_paint(r, true);
   set_surfaces(b, paint, r);
   v.colour = paint.name;
@@ -346,7 +387,7 @@ Vehicle make_bus(Rng& r, Wide* wide) {
   p.u1 = L;
   ShellShape& s = p.shell;
   double belt = mini ? r.uniform(1.05, 1.3) : r.uniform(1.15, 1.45);
-  if (wide && !mini) belt = big == Coach ? wide->u(1.55, 1.95) : wide->u(0.9, 1.15);
+  if (wide && !mini) belt = big == BusKind::Coach ? wide->u(1.55, 1.95) : wide->u(0.9, 1.15);
   const double bumper_top = r.uniform(0.55, 0.75);
   double hood_len = 0.0;
   if (hooded) {
@@ -359,7 +400,7 @@ Vehicle make_bus(Rng& r, Wide* wide) {
   } else {
     // Flat front: a near-vertical windscreen from just above the bumper to the roof.
     double rake = r.uniform(0.05, 0.3);
-    if (wide && !mini && big == Coach) rake = wide->u(0.3, 0.7);
+    if (wide && !mini && big == BusKind::Coach) rake = wide->u(0.3, 0.7);
     s.top.add(0.0, bumper_top - 0.1); s.top_material.push_back(Material::Paint);
     s.top.add(0.04, belt - 0.25); s.top_material.push_back(Material::Paint);
     s.top.add(0.06 + 0.1 * rake, belt - 0.1); s.top_material.push_back(Material::Glass);
@@ -414,34 +455,8 @@ Vehicle make_bus(Rng& r, Wide* wide) {
   b.front_overhang_m = fo;
   b.rear_overhang_m = L - fo - wb;
   b.parts.push_back(p);
-  if (wide && !mini && big == Urban && wide->chance(0.6)) {  // roof pods (CNG tanks, batteries, AC)
-    const double ul = wide->u(2.0, 0.6 * L);
-    const double u0 = wide->u(0.1 * L, 0.35 * L);
-    b.parts.push_back(box(u0, u0 + ul, -hw + 0.25, hw - 0.25, H - 0.06, H + wide->u(0.2, 0.34), Material::Paint, 0.1));
-  } else if (r.chance(0.5)) {  // roof air-conditioning unit
-    const double ul = r.uniform(1.5, 3.0);
-    const double u0 = r.uniform(0.15 * L, 0.5 * L);
-    b.parts.push_back(box(u0, u0 + ul, -0.8, 0.8, H - 0.06, H + r.uniform(0.12, 0.22), Material::Paint, 0.06));
-  } else if (!mini && r.chance(0.2)) {  // luggage rack
-    b.parts.push_back(box(0.3 * L, 0.8 * L, -hw + 0.2, hw - 0.2, H - 0.04, H + 0.12, Material::Metal));
-  }
-  {
-    const double mw = r.uniform(1.7, 2.2);
-    const double reach = r.uniform(0.2, 0.35);
-    const double mh = r.uniform(0.3, 0.45);
-    add_mirrors(b, 0.05, hw, mw, reach, mh, Material::Trim);
-  }
-  // Seat rows and passengers behind the windows.
-  b.parts.push_back(interior_box(0.1, 0.8, -hw + 0.1, hw - 0.1, belt - 0.3, belt + 0.05, Material::Interior));
-  for (double u = 1.6; u < L - 0.8; u += r.uniform(0.75, 0.9)) {
-    b.parts.push_back(interior_box(u, u + 0.1, -hw + 0.12, -0.25, 0.9, belt + 0.4, Material::Interior));
-    b.parts.push_back(interior_box(u, u + 0.1, 0.25, hw - 0.12, 0.9, belt + 0.4, Material::Interior));
-    if (r.chance(0.35))
-      b.parts.push_back(ellipsoid(u - 0.1, -hw + 0.45, belt + r.uniform(0.45, 0.6), 0.1, 0.08, 0.115, Material::Skin, true));
-    if (r.chance(0.35))
-      b.parts.push_back(ellipsoid(u - 0.1, hw - 0.45, belt + r.uniform(0.45, 0.6), 0.1, 0.08, 0.115, Material::Skin, true));
-  }
-  b.parts.push_back(ellipsoid(0.95, 0.5, belt + 0.45, 0.1, 0.08, 0.115, Material::Skin, true));  // driver
+  add_bus_roof(b, r, wide, mini, big, L, H, hw);
+  add_bus_cabin(b, r, L, hw, belt);
   b.commercial_decals = r.chance(0.7);
   return v;
 }
