@@ -34,6 +34,7 @@ struct DatasetEntry {
   std::string path;      ///< session directory or PCD file
   int class_id = -1;     ///< avc::kClassNames index
   bool is_session = false;  ///< a simulator single-vehicle session (front end or cloud.pcd)
+  std::string subtype;      ///< index.json's "subtype" ("" if none, and for other layouts)
   /// A recorded session's vehicle, as avcd emitted it (front-end cloud and measurements).
   std::shared_ptr<const VehicleCloud> captured;
 };
