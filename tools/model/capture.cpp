@@ -61,6 +61,18 @@ std::string front_end_config_for(const std::string& session_dir, cloud::FrontEnd
   return "";
 }
 
+std::string front_end_config_file(const std::string& conf_path, cloud::FrontEndConfig* cfg) {
+  avcd::AvcdConfig ac;
+  std::vector<avcd::ConfigError> errors;
+  if (!avcd::load_config_file(conf_path, &ac, &errors)) {
+    std::string err;
+    for (const avcd::ConfigError& e : errors) err += (err.empty() ? "" : "; ") + e.to_string();
+    return err;
+  }
+  *cfg = ac.front_end;
+  return "";
+}
+
 std::string capture_session(const std::string& session_dir, const std::string& speed, CaptureResult* out) {
   *out = CaptureResult{};
   hal::SessionPaths paths;

@@ -40,4 +40,8 @@ std::string recording_times(const std::string& session_dir, CaptureResult* out);
 /// The front-end configuration avcd runs for a session (its defaults with scene.json applied).
 std::string front_end_config_for(const std::string& session_dir, cloud::FrontEndConfig* cfg);
 
+/// The front-end configuration of an avcd config file (an export's avcd.conf). @return "" or
+/// the errors (file:line).
+std::string front_end_config_file(const std::string& conf_path, cloud::FrontEndConfig* cfg);
+
 }  // namespace avc::tools

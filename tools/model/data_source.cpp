@@ -64,26 +64,29 @@ std::string resolve_data(const DataArgs& d, bool source_given, CloudSource* sour
   if (!err.empty()) return err;
   if (!source_given) {
     if (ds->sessions && ds->pcd_only)
-      return "front-end sessions and PCD clouds (labels.csv or vehicles.csv) in one build: PCD clouds have no "
-             "front-end measurements; use --source pcd for all, or build them apart";
+      return "front-end sessions and PCD clouds (labels.csv, or vehicles.csv without measurement columns) in one "
+             "build: PCD clouds have no front-end measurements; use --source pcd for all, or build them apart";
     *source = ds->sessions ? CloudSource::FrontEnd : CloudSource::Pcd;
   }
-  // The sessions' front end (one simulator session per dataset and every recorded session).
+  // The sessions' front end (one simulator session per dataset, every recorded session and
+  // export with measurements: its avcd.conf).
   std::set<std::string> dirs;
   std::string first, first_params;
   for (const DatasetEntry& e : ds->entries) {
-    if (!e.captured && !e.is_session) continue;
-    const std::string dir = e.captured ? e.path : e.path.substr(0, e.path.rfind('/'));
+    const bool exported = !e.front_end_conf.empty();
+    if (!e.captured && !e.is_session && !exported) continue;
+    const std::string dir = exported ? e.front_end_conf : e.captured ? e.path : e.path.substr(0, e.path.rfind('/'));
     if (!dirs.insert(dir).second) continue;
     cloud::FrontEndConfig c;
-    err = front_end_config_for(e.path, &c);
+    err = exported ? front_end_config_file(e.front_end_conf, &c) : front_end_config_for(e.path, &c);
     if (!err.empty()) return err;
+    const std::string what = exported ? e.front_end_conf : e.path;
     if (first.empty()) {
-      first = e.path;
+      first = what;
       first_params = param_text(c);
       *fe = c;
     } else if (param_text(c) != first_params) {
-      return e.path + " and " + first + ": different scanner, layout or lane (scene.json): one model binds one front end";
+      return what + " and " + first + ": different scanner, layout or lane (scene.json): one model binds one front end";
     }
   }
   return "";

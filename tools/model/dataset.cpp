@@ -1,7 +1,9 @@
 #include "dataset.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -9,6 +11,7 @@
 #include <sys/stat.h>
 
 #include "avc/features/pcd.hpp"
+#include "export.hpp"
 #include "hal/session.hpp"
 #include "session_labels.hpp"
 
@@ -192,47 +195,103 @@ std::string read_recorded_session(const std::string& dir, const DataOptions& opt
   return "";
 }
 
+// One float field of vehicles.csv (written %.9g: strtof reads the writer's bits back).
+std::string parse_float(const std::string& text, const char* what, float* out) {
+  char* end = nullptr;
+  errno = 0;
+  *out = std::strtof(text.c_str(), &end);
+  if (text.empty() || *end != '\0' || errno == ERANGE || !std::isfinite(*out))
+    return std::string(what) + " '" + text + "' is not a number";
+  return "";
+}
+
+// The measurement columns of a vehicles.csv row (kVehiclesCsvHeader: fields 5..11).
+std::string parse_measurements(const std::vector<std::string>& f, cloud::VehicleMeasurements* m) {
+  std::string err = parse_float(f[5], "speed_mps", &m->speed_mps);
+  char* end = nullptr;
+  const unsigned long n_scans = std::strtoul(f[7].c_str(), &end, 10);
+  if (err.empty() && (f[7].empty() || *end != '\0' || n_scans > 65535))
+    err = "n_scans '" + f[7] + "' is not a count";
+  if (err.empty()) err = parse_float(f[8], "length_m", &m->length_m);
+  if (err.empty()) err = parse_float(f[9], "width_m", &m->width_m);
+  if (err.empty()) err = parse_float(f[10], "height_m", &m->height_m);
+  if (!err.empty()) return err;
+  std::vector<std::string> bins;
+  for (std::size_t a = 0; a <= f[11].size();) {
+    const std::size_t b = std::min(f[11].find(' ', a), f[11].size());
+    if (b > a) bins.push_back(f[11].substr(a, b - a));
+    a = b + 1;
+  }
+  if (bins.size() != m->height_profile_m.size())
+    return "height_profile_m: expected " + std::to_string(m->height_profile_m.size()) + " values, found " +
+           std::to_string(bins.size());
+  for (std::size_t i = 0; i < bins.size() && err.empty(); ++i)
+    err = parse_float(bins[i], "height_profile_m", &m->height_profile_m[i]);
+  return err;
+}
+
+std::vector<std::string> split_fields(const std::string& line) {
+  std::vector<std::string> fields;
+  for (std::size_t a = 0;;) {
+    const std::size_t b = line.find(',', a);
+    fields.push_back(trim(line.substr(a, b == std::string::npos ? std::string::npos : b - a)));
+    if (b == std::string::npos) return fields;
+    a = b + 1;
+  }
+}
+
 std::string read_export_dir(const std::string& dir, Dataset* out) {
+  static const char* const kOldHeader = "event_id,t_start_s,t_end_s,class,confidence,pcd,label";
   const std::string path = dir + "/vehicles.csv";
   std::ifstream f(path);
   if (!f) return path + ": cannot open";
   std::string line;
   int n = 0;
-  std::size_t used = 0, skipped = 0;
+  std::size_t used = 0, skipped = 0, n_fields = 0;
   while (std::getline(f, line)) {
     ++n;
     line = trim(line);
     if (line.empty() || line[0] == '#') continue;
     const std::string where = path + ":" + std::to_string(n) + ": ";
-    std::vector<std::string> fields;
-    for (std::size_t a = 0;;) {
-      const std::size_t b = line.find(',', a);
-      fields.push_back(trim(line.substr(a, b == std::string::npos ? std::string::npos : b - a)));
-      if (b == std::string::npos) break;
-      a = b + 1;
-    }
     if (n == 1) {
-      if (line != "event_id,t_start_s,t_end_s,class,confidence,pcd,label")
-        return where + "expected the header 'event_id,t_start_s,t_end_s,class,confidence,pcd,label'";
+      if (line != avcd::kVehiclesCsvHeader && line != kOldHeader)
+        return where + "expected the header '" + avcd::kVehiclesCsvHeader + "' (or, exported without measurements, '" +
+               kOldHeader + "')";
+      n_fields = split_fields(line).size();
       continue;
     }
-    if (fields.size() != 7) return where + "expected 7 fields, found " + std::to_string(fields.size());
-    if (fields[6].empty()) {
+    const std::vector<std::string> fields = split_fields(line);
+    if (fields.size() != n_fields)
+      return where + "expected " + std::to_string(n_fields) + " fields, found " + std::to_string(fields.size());
+    const std::string& label = fields[n_fields - 1];
+    const std::string& pcd = fields[n_fields - 2];
+    DatasetEntry e;
+    if (n_fields > 7) {  // with the front end's measurements
+      auto m = std::make_shared<cloud::VehicleMeasurements>();
+      const std::string err = parse_measurements(fields, m.get());
+      if (!err.empty()) return where + err;
+      e.measurements = std::move(m);
+      e.front_end_conf = dir + "/avcd.conf";
+    }
+    if (label.empty()) {
       ++skipped;
       continue;
     }
-    DatasetEntry e;
-    e.class_id = class_id(fields[6].c_str());
-    if (e.class_id < 0) return where + "unknown class '" + fields[6] + "'";
-    if (fields[5].empty()) return where + "no pcd file";
-    e.name = base_name(dir) + "/" + fields[5];
-    e.path = dir + "/" + fields[5];
+    e.class_id = class_id(label.c_str());
+    if (e.class_id < 0) return where + "unknown class '" + label + "'";
+    if (pcd.empty()) return where + "no pcd file";
+    e.name = base_name(dir) + "/" + pcd;
+    e.path = dir + "/" + pcd;
     out->entries.push_back(std::move(e));
     ++used;
   }
-  out->pcd_only = true;
-  std::fprintf(stderr, "exported clouds %s: %zu labelled rows used, %zu rows without a label skipped\n", dir.c_str(),
-               used, skipped);
+  if (n_fields > 7) {
+    out->sessions = true;
+  } else {
+    out->pcd_only = true;
+  }
+  std::fprintf(stderr, "exported clouds %s: %zu labelled rows used, %zu rows without a label skipped%s\n", dir.c_str(),
+               used, skipped, n_fields > 7 ? "" : " (no measurement columns: PCD clouds)");
   return "";
 }
 

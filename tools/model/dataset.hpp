@@ -3,7 +3,9 @@
 //     directory per vehicle (serial.avcrec, scene.json, truth.json, cloud.pcd);
 //   recorded session: DIR/serial.avcrec (+ frames.avcf, scene.json, truth.json) and
 //     DIR/labels.csv (session_labels.hpp): every vehicle avcd finds, matched to a label row;
-//   exported clouds: DIR/vehicles.csv from avcd --export-dir, the rows with a label;
+//   exported clouds: DIR/vehicles.csv from avcd --export-dir, the rows with a label: with the
+//     front end's measurements (and DIR/avcd.conf) front-end clouds, as a recorded session's;
+//     an export without the measurement columns (older avcd) PCD clouds;
 //   PCD layout: DIR/labels.csv "file,class" (header line optional), file relative to DIR.
 // Front-end clouds come from avcd's own pipeline (capture.hpp: `avcd replay` in capture mode);
 // PCD clouds from the files.
@@ -36,6 +38,10 @@ struct DatasetEntry {
   bool is_session = false;  ///< a simulator single-vehicle session (front end or cloud.pcd)
   /// A recorded session's vehicle, as avcd emitted it (front-end cloud and measurements).
   std::shared_ptr<const VehicleCloud> captured;
+  /// An exported vehicle (vehicles.csv with measurements): the front end's measurements of the
+  /// cloud in the PCD file at `path` (read when the cloud is needed).
+  std::shared_ptr<const cloud::VehicleMeasurements> measurements;
+  std::string front_end_conf;  ///< exported vehicles: DIR/avcd.conf, the configuration avcd ran
 };
 
 struct Dataset {
@@ -43,7 +49,8 @@ struct Dataset {
   std::vector<DatasetEntry> entries;
   std::int64_t seed = -1;  ///< index.json's seed, -1 if none
   bool sessions = false;   ///< some entries have front-end clouds (simulator or recorded sessions)
-  bool pcd_only = false;   ///< some entries are PCD files only (labels.csv clouds, vehicles.csv)
+  bool pcd_only = false;   ///< some entries are PCD files only (labels.csv clouds, vehicles.csv
+                           ///< without measurements)
 };
 
 struct DataOptions {

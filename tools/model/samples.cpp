@@ -67,6 +67,10 @@ std::string vehicle_cloud(const DatasetEntry& e, CloudSource source, VehicleClou
   std::string err;
   if (e.captured) {
     *vc = *e.captured;  // a recorded session's vehicle, as avcd emitted it
+  } else if (e.measurements) {
+    err = read_pcd_cloud(e.path, vc);  // an exported vehicle: avcd's cloud and measurements
+    vc->measurements = *e.measurements;
+    vc->has_measurements = true;
   } else if (source == CloudSource::FrontEnd) {
     if (!e.is_session) return "a PCD cloud has no front-end measurements (build PCD clouds with --source pcd)";
     err = front_end_vehicle(e.path, vc);

@@ -117,10 +117,14 @@ int avcd_replay_main(int argc, char** argv) {
     for (const auto& e : errors) std::fprintf(stderr, "avcd: config: %s\n", e.to_string().c_str());
     return 2;
   }
+  // avcd.conf of --export-dir: the configuration as read (a valid config file: events.path is
+  // not emptied) with the session's scene.json applied, as run_pipeline runs it.
+  avcd::AvcdConfig ran = cfg;
   cfg.events.path = have_events ? events : std::string();  // replay: no log file unless asked
   avcd::ExportSink exporter;
   if (!export_dir.empty()) {
-    const std::string err = exporter.open(export_dir);
+    std::string err = avcd::replay_config(mode.session_dir, &ran);
+    if (err.empty()) err = exporter.open(export_dir, ran);
     if (!err.empty()) return std::fprintf(stderr, "avcd replay: %s\n", err.c_str()), 2;
     mode.sink = &exporter;
   }

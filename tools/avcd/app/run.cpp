@@ -68,7 +68,7 @@ int avcd_run_main(int argc, char** argv) {
   mode.gpio_log = gpio_log;
   avcd::ExportSink exporter;
   if (!export_dir.empty()) {
-    const std::string err = exporter.open(export_dir);
+    const std::string err = exporter.open(export_dir, cfg);
     if (!err.empty()) return std::fprintf(stderr, "avcd run: %s\n", err.c_str()), 2;
     mode.sink = &exporter;
   }
