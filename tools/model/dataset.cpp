@@ -248,16 +248,18 @@ std::string read_export_dir(const std::string& dir, Dataset* out) {
   std::string line;
   int n = 0;
   std::size_t used = 0, skipped = 0, n_fields = 0;
+  bool with_measurements = false;
   while (std::getline(f, line)) {
     ++n;
     line = trim(line);
     if (line.empty() || line[0] == '#') continue;
     const std::string where = path + ":" + std::to_string(n) + ": ";
-    if (n == 1) {
+    if (n_fields == 0) {  // the first line
       if (line != avcd::kVehiclesCsvHeader && line != kOldHeader)
         return where + "expected the header '" + avcd::kVehiclesCsvHeader + "' (or, exported without measurements, '" +
                kOldHeader + "')";
       n_fields = split_fields(line).size();
+      with_measurements = line == avcd::kVehiclesCsvHeader;
       continue;
     }
     const std::vector<std::string> fields = split_fields(line);
@@ -266,7 +268,7 @@ std::string read_export_dir(const std::string& dir, Dataset* out) {
     const std::string& label = fields[n_fields - 1];
     const std::string& pcd = fields[n_fields - 2];
     DatasetEntry e;
-    if (n_fields > 7) {  // with the front end's measurements
+    if (with_measurements) {
       auto m = std::make_shared<cloud::VehicleMeasurements>();
       const std::string err = parse_measurements(fields, m.get());
       if (!err.empty()) return where + err;
@@ -285,13 +287,13 @@ std::string read_export_dir(const std::string& dir, Dataset* out) {
     out->entries.push_back(std::move(e));
     ++used;
   }
-  if (n_fields > 7) {
+  if (with_measurements) {
     out->sessions = true;
   } else {
     out->pcd_only = true;
   }
   std::fprintf(stderr, "exported clouds %s: %zu labelled rows used, %zu rows without a label skipped%s\n", dir.c_str(),
-               used, skipped, n_fields > 7 ? "" : " (no measurement columns: PCD clouds)");
+               used, skipped, with_measurements ? "" : " (no measurement columns: PCD clouds)");
   return "";
 }
 

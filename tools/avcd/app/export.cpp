@@ -69,7 +69,7 @@ void ExportSink::on_vehicle(const avc::cloud::Vehicle& v, const avc::pipeline::E
 }
 
 void ExportSink::format_row(const avc::cloud::Vehicle& v, const avc::pipeline::Event& e, const char* pcd) {
-  // %.9g: a float's shortest decimal that reads back (strtof) to the same bits.
+  // %.9g: 9 significant digits, enough for strtof to read each float back bit for bit.
   const auto g = [](float x) { return static_cast<double>(x); };
   const avc::cloud::VehicleMeasurements& m = v.measurements;
   char buf[256];
