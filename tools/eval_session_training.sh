@@ -52,7 +52,7 @@ for speed in camera truth; do
   echo "== avc-model build --data $out/train --speed $speed"
   /usr/bin/time -f "   %e s, peak RSS %M KiB" "$bin/avc-model" build --data "$out/train" --speed "$speed" \
     --vocab "$vocab" --seed 1 --block-weights auto --id "session-$speed-k$vocab" -o "$m" 2>&1 |
-    grep -E "session .*vehicles found|CV|reject|s, peak" || true
+    grep -E "session .*vehicles found|chose block|reject:|s, peak" || true
 done
 
 summary=$out/summary.txt
