@@ -65,5 +65,10 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET avc-sim)
     TIMEOUT 300)
   target_include_directories(avcd_record_e2e_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/avcd)
   add_dependencies(avcd_record_e2e_test avc-sim avcd)
-  set_tests_properties(avcd_record_e2e_test PROPERTIES PROCESSORS 2 RESOURCE_LOCK lms200_pty)
+  set_tests_properties(avcd_record_e2e_test PROPERTIES PROCESSORS 2 RESOURCE_LOCK lms200_pty
+    ENVIRONMENT "GTEST_FILTER=AvcdRecord.*:-AvcdRecord.Frames*")
+  # record.frames with the camera from a .avcf file (camera.device = replay:FILE): about 40 s.
+  add_test(NAME avcd_record_frames_e2e_test COMMAND avcd_record_e2e_test --gtest_filter=AvcdRecord.Frames*)
+  set_tests_properties(avcd_record_frames_e2e_test PROPERTIES
+    TIMEOUT 300 LABELS "e2e;pty" PROCESSORS 2 RESOURCE_LOCK lms200_pty)
 endif()

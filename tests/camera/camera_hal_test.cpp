@@ -1,9 +1,11 @@
 // Camera HAL: the .avcf replay backend (frames, timing, bounded reads, bad files) and the V4L2
-// backend's errors; real V4L2 capture only when a /dev/video* device exists.
+// backend's errors; camera specs and the hardware-in-the-loop file camera; real V4L2 capture
+// only when a /dev/video* device exists.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <array>
+#include <atomic>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -227,6 +229,118 @@ TEST(ReplayCamera, BadInputGetsAClearError) {
     EXPECT_NE(std::strstr(cam->last_error(), "byte 112"), nullptr) << cam->last_error();
     std::remove(p.c_str());
   }
+}
+
+// ---- camera specs and the hardware-in-the-loop file camera ---------------------------------
+
+TEST(CameraSpec, PicksTheBackendFromTheSpecString) {
+  avc::hal::CameraSpec cs;
+  ASSERT_EQ(avc::hal::parse_camera_spec("/dev/video0", &cs), Status::Ok);
+  EXPECT_EQ(cs.backend, avc::hal::CameraBackend::V4l2);
+  EXPECT_EQ(cs.path, "/dev/video0");
+  ASSERT_EQ(avc::hal::parse_camera_spec("v4l2:/dev/video2", &cs), Status::Ok);
+  EXPECT_EQ(cs.backend, avc::hal::CameraBackend::V4l2);
+  EXPECT_EQ(cs.path, "/dev/video2");
+  for (const char* spec : {"replay:/data/s/frames.avcf", "file:/data/s/frames.avcf"}) {
+    ASSERT_EQ(avc::hal::parse_camera_spec(spec, &cs), Status::Ok) << spec;
+    EXPECT_EQ(cs.backend, avc::hal::CameraBackend::File) << spec;
+    EXPECT_EQ(cs.path, "/data/s/frames.avcf") << spec;
+  }
+  ASSERT_EQ(avc::hal::parse_camera_spec("./a:b/frames.avcf", &cs), Status::Ok) << "a ':' after a '/' is a path";
+  for (const char* bad : {"", "replay:", "file:", "v4l2:", "usb:0", "replay-fast:x.avcf"})
+    EXPECT_EQ(avc::hal::parse_camera_spec(bad, &cs), Status::InvalidArgument) << bad;
+  std::string err;
+  EXPECT_EQ(avc::hal::make_camera("usb:0", {}, &err), nullptr);
+  EXPECT_NE(err.find("invalid camera spec 'usb:0'"), std::string::npos) << err;
+  auto v4l2 = avc::hal::make_camera("/dev/video0", {}, &err);
+  ASSERT_NE(v4l2, nullptr);
+  EXPECT_STREQ(v4l2->backend(), "v4l2");
+}
+
+TEST(FileCamera, PacedFromTheStreamStartAndStampedOnTheCallersClock) {
+  // 10 frames at 0, 20, ..., 180 ms; the stream starts at file t = 50 ms (its first scan).
+  // The caller's clock zero is 0: frames are stamped with the monotonic time they are due.
+  const std::string p = temp_path("hil.avcf");
+  write_avcf(p, 8, 8, 10, 20'000'000);
+  std::atomic<std::int64_t> stream_start{-1};
+  avc::hal::FileCameraOptions opt;
+  opt.stream_start_monotonic_ns = &stream_start;
+  opt.stream_start_file_t_ns = 50'000'000;
+  auto cam = avc::hal::make_file_camera(p.c_str(), opt);
+  EXPECT_STREQ(cam->backend(), "file");
+  ASSERT_EQ(cam->configure(0, 0, PixelFormat::Gray8), Status::Ok) << cam->last_error();
+  FrameBuffer fb;
+  ASSERT_EQ(fb.allocate(cam->width(), cam->height()), Status::Ok);
+  ASSERT_EQ(cam->start(), Status::Ok);
+  EXPECT_EQ(cam->grab_into(fb, 20), Status::Timeout) << "nothing before the stream starts";
+  const std::int64_t s = avc::hal::monotonic_ns();
+  stream_start.store(s);  // (as avcd's serial thread does at the first scan)
+  std::vector<std::int64_t> got_t, got_at;
+  Status st;
+  while ((st = cam->grab_into(fb, 500)) == Status::Ok) {
+    got_at.push_back(avc::hal::monotonic_ns());
+    got_t.push_back(static_cast<std::int64_t>(fb.t_ns));
+    EXPECT_EQ(fb.data()[3], pattern(fb.index, 3, 0));
+  }
+  EXPECT_EQ(st, Status::Closed);
+  EXPECT_NE(std::strstr(cam->last_error(), "end of file"), nullptr) << cam->last_error();
+  ASSERT_EQ(got_t.size(), 10u) << "no frame is due before the caller's zero: all delivered";
+  for (std::size_t i = 0; i < got_t.size(); ++i) {
+    const std::int64_t file_t = static_cast<std::int64_t>(i) * 20'000'000;
+    EXPECT_EQ(got_t[i], s - 50'000'000 + file_t) << "stamped at its due time on the caller's clock";
+    EXPECT_GE(got_at[i], s - 50'000'000 + file_t) << "not delivered before it is due";
+  }
+  EXPECT_LT(got_at.back() - s, 130'000'000 + 100'000'000) << "paced in real time from the stream's start";
+  EXPECT_EQ(cam->stats().frames, 10u);
+  // Played once: after a reconfigure the camera stays lost, as an unplugged device.
+  EXPECT_EQ(cam->configure(0, 0, PixelFormat::Gray8), Status::Ok);
+  EXPECT_EQ(cam->start(), Status::Ok);
+  EXPECT_EQ(cam->grab_into(fb, 0), Status::Closed);
+  EXPECT_NE(std::strstr(cam->last_error(), "played"), nullptr) << cam->last_error();
+  std::remove(p.c_str());
+}
+
+TEST(FileCamera, FramesBeforeTheCallersZeroAreSkipped) {
+  const std::string p = temp_path("hil_skip.avcf");
+  write_avcf(p, 8, 8, 6, 20'000'000);
+  avc::hal::FileCameraOptions opt;  // no stream: it starts at start()
+  opt.stream_start_file_t_ns = 60'000'000;
+  opt.clock_zero_monotonic_ns = avc::hal::monotonic_ns() + 30'000'000;  // 30 ms from now
+  auto cam = avc::hal::make_file_camera(p.c_str(), opt);
+  ASSERT_EQ(cam->configure(0, 0, PixelFormat::Gray8), Status::Ok) << cam->last_error();
+  FrameBuffer fb;
+  ASSERT_EQ(fb.allocate(8, 8), Status::Ok);
+  ASSERT_EQ(cam->start(), Status::Ok);
+  std::vector<std::uint32_t> idx;
+  while (cam->grab_into(fb, 500) == Status::Ok) idx.push_back(fb.index);
+  // start() ~ now: file t = 60 ms is due then, the zero 30 ms later is file t ~ 90 ms: frames
+  // 0..4 (0 .. 80 ms) fall before it; frame 5 (100 ms) is the first the caller can see.
+  ASSERT_FALSE(idx.empty());
+  EXPECT_EQ(idx.front(), 5u);
+  EXPECT_EQ(cam->stats().frames, idx.size());
+  std::remove(p.c_str());
+}
+
+TEST(FileCamera, MissingOrCorruptFilesNameThePath) {
+  const std::filesystem::path dir = temp_path("hil_dir");
+  std::filesystem::create_directories(dir);
+  const std::string frames = (dir / "frames.avcf").string();
+  std::string err;
+  auto missing = avc::hal::make_camera("replay:" + frames, {}, &err);
+  ASSERT_NE(missing, nullptr) << err;
+  EXPECT_EQ(missing->configure(0, 0, PixelFormat::Gray8), Status::NotFound);
+  EXPECT_NE(std::strstr(missing->last_error(), frames.c_str()), nullptr) << missing->last_error();
+  std::ofstream(frames, std::ios::binary) << "this is not a frame file, but it is long enough for a header";
+  auto junk = avc::hal::make_camera("file:" + frames, {}, &err);
+  ASSERT_NE(junk, nullptr) << err;
+  EXPECT_EQ(junk->configure(0, 0, PixelFormat::Gray8), Status::Corrupt);
+  EXPECT_NE(std::strstr(junk->last_error(), frames.c_str()), nullptr) << junk->last_error();
+  // A serial.avcrec beside the file that is not a recording: refused, naming it.
+  const std::string serial = (dir / "serial.avcrec").string();
+  std::ofstream(serial, std::ios::binary) << "not a recording either, long enough to hold a header or two";
+  EXPECT_EQ(avc::hal::make_camera("replay:" + frames, {}, &err), nullptr);
+  EXPECT_NE(err.find(serial), std::string::npos) << err;
+  std::filesystem::remove_all(dir);
 }
 
 TEST(V4l2Camera, MissingDeviceIsNotFoundNamingIt) {

@@ -1,17 +1,23 @@
-// A narrow camera interface (style G10) with two backends:
+// A narrow camera interface (style G10) with these backends:
 //   v4l2    Linux V4L2 capture, mmap streaming (hal/linux/camera_v4l2.cpp). The device's GREY or
 //           YUYV frames are delivered as 8-bit luma; its buffers are requested and mapped once,
 //           in configure(), and only queued/dequeued afterwards.
 //   replay  a .avcf frame file (src/avc/rec/formats.hpp), with its original timing or as fast
 //           as possible (hal/replay/camera_replay.cpp). Reads one frame at a time straight into
 //           the caller's buffer: memory is bounded by one frame whatever the file's length.
+//   file    hardware-in-the-loop / bench only: a .avcf file played once through the replay
+//           backend, paced on a live serial stream's start (hal/replay/camera_file.cpp).
+// make_camera() picks one from a spec string (`camera.device`: docs/camera.md, "Camera specs").
 // Life cycle (libcamera's): configure() -> FrameBuffer::allocate() -> start() -> grab_into()...
 // -> stop(). Every call returns a Status and never throws; last_error() names the cause and the
 // device or file.
 #pragma once
 #include <cstddef>
+#include <atomic>
 #include <cstdint>
 #include <memory>
+#include <string>
+#include <string_view>
 
 #include "avc/common/status.hpp"
 #include "hal/clock.hpp"
@@ -136,5 +142,49 @@ struct ReplayCameraOptions {
 
 /// Replay of a .avcf file (GRAY8). Nothing is opened until configure().
 std::unique_ptr<Camera> make_replay_camera(const char* avcf_path, const ReplayCameraOptions& opt = {});
+
+struct FileCameraOptions {
+  /// CLOCK_MONOTONIC time (ns) of the caller's clock zero: frames are stamped t_ns = (monotonic
+  /// time the frame is due) - this, as V4L2 stamps them.
+  std::int64_t clock_zero_monotonic_ns = 0;
+  /// Monotonic time (ns) the live serial stream's first scan arrived, < 0 while it has not
+  /// (written by another thread). Null: the stream is taken to start at start().
+  const std::atomic<std::int64_t>* stream_start_monotonic_ns = nullptr;
+  /// The file time (ns, the file's t_ns clock) that corresponds to the stream's start: the
+  /// first B0 scan of the session's serial.avcrec, which `avc-sim emulate --source` sends first.
+  std::int64_t stream_start_file_t_ns = 0;
+};
+
+/// Hardware-in-the-loop camera: `avcf_path` played once in real time from the stream's start
+/// (frame file t is due at stream start + t - stream_start_file_t_ns). Nothing is delivered
+/// (Timeout) until the stream has started; frames due before the caller's clock zero are
+/// skipped. At the file's end or a corrupt record the camera is lost for good: grab_into()
+/// returns Closed from then on (a V4L2 camera unplugged for good). Backend name "file".
+std::unique_ptr<Camera> make_file_camera(const char* avcf_path, const FileCameraOptions& opt);
+
+// ---------------------------------------------------------------------------------------------
+// Camera specs (`camera.device`): PATH or v4l2:PATH (a V4L2 device), replay:FILE or file:FILE
+// (the hardware-in-the-loop file camera on a .avcf file).
+
+enum class CameraBackend : std::uint8_t { V4l2, File };
+
+struct CameraSpec {
+  CameraBackend backend = CameraBackend::V4l2;
+  std::string path;
+};
+
+/// @return Ok, or InvalidArgument (empty, an unknown "word:" prefix, or no path after it).
+Status parse_camera_spec(std::string_view spec, CameraSpec* out);
+
+struct CameraFactoryOptions {
+  std::uint32_t v4l2_buffers = 4;                 ///< V4l2Options::buffer_count
+  std::int64_t clock_zero_monotonic_ns = 0;       ///< the caller's clock zero (both backends)
+  const std::atomic<std::int64_t>* stream_start_monotonic_ns = nullptr;  ///< file camera
+};
+
+/// The camera for `spec`. A file camera's stream anchor is the first B0 scan of serial.avcrec
+/// beside the file, if there is one (else file t = 0). Null + *error (naming the spec or the
+/// file) for a bad spec or an unreadable serial.avcrec. Start-up only (allocates).
+std::unique_ptr<Camera> make_camera(std::string_view spec, const CameraFactoryOptions& opt, std::string* error);
 
 }  // namespace avc::hal

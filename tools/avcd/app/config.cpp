@@ -562,7 +562,7 @@ std::vector<ConfigKey> config_keys(AvcdConfig& c) {
   k.push_back(key_real_or("model", "min_confidence", "", "reject threshold: a vehicle classified with a lower confidence gets class unknown (GPIO code 0) and its best_guess; model (or -1) = the model's own (avcd info shows it; 0 when model.head is not the model's default head); 0 = never reject", c.model.min_confidence, 0.0, 1.0, "model"));
   // [camera]
   k.push_back(key_bool("camera", "enabled", "false: no camera; every vehicle uses the speed fallback", c.camera.enabled));
-  k.push_back(key_string("camera", "device", "V4L2 capture device", c.camera.device));
+  k.push_back(key_string("camera", "device", "camera spec: V4L2 device PATH or v4l2:PATH; replay:FILE.avcf (or file:) is the bench/HIL file camera, paced from the serial stream's first scan (docs/camera.md)", c.camera.device));
   k.push_back(key_int("camera", "width_px", "px", "capture width; 0 (with height 0): the device's current size", c.camera.width_px, 0, 4096));
   k.push_back(key_int("camera", "height_px", "px", "capture height", c.camera.height_px, 0, 4096));
   k.push_back(key_enum("camera", "format", "pixel format asked of the device: auto (GREY, else YUYV), grey, yuyv", c.camera.format, {"auto", "grey", "yuyv"}));

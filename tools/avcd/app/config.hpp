@@ -35,7 +35,7 @@ struct ModelConfig {
 /// [camera]: device, image, calibration (vision::CameraModel is built from these at start).
 struct CameraConfig {
   bool enabled = true;                 ///< false: every vehicle uses the speed fallback
-  std::string device = "/dev/video0";  ///< V4L2 device (replay uses the session's frames.avcf)
+  std::string device = "/dev/video0";  ///< camera spec (hal::make_camera); replay uses the session's frames.avcf
   int width_px = 640;                  ///< capture width (px); 0 with height 0: device's current
   int height_px = 480;                 ///< capture height (px)
   std::string format = "auto";         ///< auto (GREY, else YUYV), grey, yuyv

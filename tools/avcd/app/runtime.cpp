@@ -82,6 +82,7 @@ struct Shared {
   std::atomic<std::uint64_t> camera_msg_drops{0};
   bool backpressure = false;                ///< replay, as fast as possible: producers wait
   std::int64_t t0_mono_ns = 0;              ///< recording clock zero (CLOCK_MONOTONIC)
+  std::atomic<std::int64_t> first_scan_rx_mono_ns{-1};  ///< live: the stream's start (a file camera's zero)
   const AllocHooks* hooks = nullptr;
   RunResult* result = nullptr;
   SessionRecorder* recorder = nullptr;      ///< [record] (live only): the driver's tap, frames, passes
@@ -145,7 +146,7 @@ class QueueSink final : public avc::hal::Lms200ScanSink {
     slot->t_ns = e.t_rx_ns - sh_.t0_mono_ns;
     slot->rx_mono_ns = e.t_rx_ns;
     sh_.scan_q.commit();
-    ++scans_;
+    if (scans_++ == 0) sh_.first_scan_rx_mono_ns.store(e.t_rx_ns, std::memory_order_release);
   }
   std::uint64_t scans_ = 0;
 
@@ -917,11 +918,15 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
     cs.vision.camera = avc::vision::side_plane_model(cfg.camera.fx_px, cfg.camera.fy_px, cfg.camera.cx_px,
                                                       cfg.camera.cy_px, cfg.camera.position_m, cfg.camera.yaw_deg,
                                                       cfg.camera.pitch_deg, cfg.camera.roll_deg, cfg.camera.plane_y_m);
-    if (mode.replay) {
+    avc::hal::CameraSpec spec;
+    if (!mode.replay && avc::hal::parse_camera_spec(cfg.camera.device, &spec) != Status::Ok)
+      return refuse(2, "camera.device: invalid camera spec '" + cfg.camera.device + "'");
+    const bool from_file = mode.replay || spec.backend == avc::hal::CameraBackend::File;
+    if (from_file) {
       // The frame size is the file's: open it once here to learn it and to refuse a bad file.
-      auto probe = avc::hal::make_replay_camera(session.frames.c_str(), {});
+      auto probe = avc::hal::make_replay_camera(mode.replay ? session.frames.c_str() : spec.path.c_str(), {});
       if (probe->configure(0, 0, avc::hal::PixelFormat::Gray8) != Status::Ok)
-        return refuse(2, std::string("replay: ") + probe->last_error());
+        return refuse(2, std::string(mode.replay ? "replay: " : "camera.device: ") + probe->last_error());
       cs.vision.frame_width = probe->width();
       cs.vision.frame_height = probe->height();
     } else {
@@ -961,10 +966,14 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
     cs.camera = avc::hal::make_replay_camera(session.frames.c_str(), ro);
   }
   if (want_camera && !mode.replay) {
-    avc::hal::V4l2Options vo;
-    vo.buffer_count = static_cast<std::uint32_t>(cfg.camera.buffers);
-    vo.clock_zero_monotonic_ns = sh.t0_mono_ns;
-    cs.camera = avc::hal::make_v4l2_camera(cfg.camera.device.c_str(), vo);
+    // V4L2, or the hardware-in-the-loop file camera paced from the serial stream's first scan.
+    avc::hal::CameraFactoryOptions co;
+    co.v4l2_buffers = static_cast<std::uint32_t>(cfg.camera.buffers);
+    co.clock_zero_monotonic_ns = sh.t0_mono_ns;
+    co.stream_start_monotonic_ns = &sh.first_scan_rx_mono_ns;
+    std::string err;
+    cs.camera = avc::hal::make_camera(cfg.camera.device, co, &err);
+    if (!cs.camera) return refuse(2, "camera.device: " + err);
   }
 #endif
 

@@ -5,7 +5,8 @@
 //                      replay: the session's serial.avcrec decoded as the driver decodes
 //                      (hal/recording_decode), at its recorded pace (--realtime) or at once.
 //                      Each B0 scan goes into the scan queue (SpscRing, drop-newest, counted).
-//   camera thread      live: V4L2 (hal/camera); replay: the session's frames.avcf. Each frame
+//   camera thread      live: camera.device (hal::make_camera: V4L2, or a .avcf file camera on
+//                      a bench); replay: the session's frames.avcf. Each frame
 //                      goes through the speed estimator (avc/vision: MOG2, KLT, Kalman,
 //                      accumulated mean); finished speed tracks, frame times and the camera's
 //                      health go into the camera queue (SpscRing).
