@@ -94,9 +94,9 @@ struct RecordConfig {
   double segment_s = 900.0;              ///< one session directory covers about this long (s)
   std::uint64_t max_bytes = 2ull << 30;  ///< all kept sessions together (bytes); oldest deleted first
   bool frames = false;                   ///< also keep the camera frames around each pass
-  double frame_pad_s = 1.0;              ///< frames kept before and after each pass (s)
+  double frame_pad_s = 2.0;              ///< frames kept before and after each pass (s)
   int serial_buffers = 256;              ///< serial read buffers of 4 KiB queued for the writer
-  int frame_buffers = 48;                ///< frame buffers (width*height bytes each) for the writer
+  int frame_buffers = 64;                ///< frame buffers (width*height bytes each) for the writer
   double retry_s = 30.0;                 ///< after a write error, retry this much later (s)
 };
 
