@@ -64,7 +64,7 @@ def main(argv):
         sys.exit(__doc__)
     truth, events = load(argv[1], argv[2])
     t_of, e_used = match(truth, events)
-    conf = [[0] * len(CLASSES) for _ in CLASSES]
+    conf = [[0] * (len(CLASSES) + 1) for _ in CLASSES]  # last column: unknown (rejected / no decision)
     speed_err, length_err, sources, unknown = [], [], {}, 0
     print(f"{'veh':>4} {'true':>9} {'predicted':>10} {'conf':>5}  {'true km/h':>9} {'avcd km/h':>9} {'source':>9}"
           f"  {'true len':>8} {'avcd len':>8}")
@@ -79,20 +79,21 @@ def main(argv):
         if e["class"] in CLASSES:
             conf[CLASSES.index(t["class"])][CLASSES.index(e["class"])] += 1
         else:  # "unknown": no decision, or rejected below the reject threshold (counted wrong)
+            conf[CLASSES.index(t["class"])][len(CLASSES)] += 1
             unknown += 1
         speed_err.append(abs(e["speed_mps"] - t["mean_speed_mps"]) / t["mean_speed_mps"])
         length_err.append(abs(e["length_m"] - t["length_m"]) / t["length_m"])
         sources[e["speed_source"]] = sources.get(e["speed_source"], 0) + 1
         print(f"{t['id']:>4} {t['class']:>9} {e['class']:>10} {e['confidence']:5.2f}  {true_kmh:9.1f}"
               f" {3.6 * e['speed_mps']:9.1f} {e['speed_source']:>9}  {t['length_m']:8.2f} {e['length_m']:8.2f}"
-              f"{'' if ok else '   <- wrong'}")
+              f"{'' if ok else ('   <- rejected (manual review), best guess ' + e.get('best_guess', '?')) if e['class'] == 'unknown' else '   <- wrong'}")
     extra = [e for i, e in enumerate(events) if i not in e_used]
     for e in extra:
         print(f"   - {'(none)':>9} {e['class']:>10} {e['confidence']:5.2f}  {'':>9} {3.6 * e['speed_mps']:9.1f}"
               f" {e['speed_source']:>9}  {'':>8} {e['length_m']:8.2f}   <- no vehicle in the truth"
               f" (t {e['t_start_s']:.2f}-{e['t_end_s']:.2f} s)")
 
-    detected = sum(sum(r) for r in conf) + unknown
+    detected = sum(sum(r) for r in conf)
     correct = sum(conf[i][i] for i in range(len(CLASSES)))
     present = [i for i in range(len(CLASSES)) if sum(conf[i]) > 0]
     recalls = {CLASSES[i]: conf[i][i] / sum(conf[i]) for i in present}
@@ -108,7 +109,7 @@ def main(argv):
               f" (sources: {', '.join(f'{k} {v}' for k, v in sorted(sources.items()))});"
               f" length error: median {100 * statistics.median(length_err):.1f} %")
         print("confusion (rows: true class, columns: predicted):")
-        short = [c[:5] for c in CLASSES]
+        short = [c[:5] for c in CLASSES] + ["unkn"]
         print(" " * 10 + " ".join(f"{s:>5}" for s in short))
         for i in present:
             print(f"{CLASSES[i]:>9} " + " ".join(f"{v:>5}" if v else f"{'.':>5}" for v in conf[i]))
