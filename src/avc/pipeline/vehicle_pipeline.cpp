@@ -27,13 +27,7 @@ VehiclePipeline::~VehiclePipeline() = default;
 
 Status VehiclePipeline::init(const VehiclePipelineConfig& cfg, const model::ModelView& model,
                              const char* model_name, std::span<char> message) {
-  say(message, "");
-  front_end_.reset();
-  cfg_ = cfg;
-  if (const char* why = cfg.front_end.validate()) {
-    if (!message.empty()) std::snprintf(message.data(), message.size(), "front end: %s", why);
-    return Status::InvalidArgument;
-  }
+  if (const Status s = reset_to(cfg, message); s != Status::Ok) return s;
   if (!model.valid()) {
     if (!message.empty()) std::snprintf(message.data(), message.size(), "model '%s': not loaded", model_name);
     return Status::InvalidArgument;
@@ -69,14 +63,19 @@ Status VehiclePipeline::init(const VehiclePipelineConfig& cfg, const model::Mode
   fpfh_flat_.reserve_exact(max_kp * features::kFpfhSize);
   geometry_.reserve_exact(model.info().geom_dims);
   (void)geometry_.resize(model.info().geom_dims);
-  vehicle_ = cloud::Vehicle(cfg.front_end.capacity);
-  front_end_ = std::make_unique<cloud::VehicleFrontEnd>(cfg.front_end);
-  next_id_ = 1;
-  stats_ = {};
+  start_front_end();
   return Status::Ok;
 }
 
 Status VehiclePipeline::init_capture(const VehiclePipelineConfig& cfg, std::span<char> message) {
+  if (const Status s = reset_to(cfg, message); s != Status::Ok) return s;
+  classifier_.reset();
+  model_ = nullptr;
+  start_front_end();
+  return Status::Ok;
+}
+
+Status VehiclePipeline::reset_to(const VehiclePipelineConfig& cfg, std::span<char> message) {
   say(message, "");
   front_end_.reset();
   cfg_ = cfg;
@@ -84,13 +83,14 @@ Status VehiclePipeline::init_capture(const VehiclePipelineConfig& cfg, std::span
     if (!message.empty()) std::snprintf(message.data(), message.size(), "front end: %s", why);
     return Status::InvalidArgument;
   }
-  classifier_.reset();
-  model_ = nullptr;
-  vehicle_ = cloud::Vehicle(cfg.front_end.capacity);
-  front_end_ = std::make_unique<cloud::VehicleFrontEnd>(cfg.front_end);
+  return Status::Ok;
+}
+
+void VehiclePipeline::start_front_end() {
+  vehicle_ = cloud::Vehicle(cfg_.front_end.capacity);
+  front_end_ = std::make_unique<cloud::VehicleFrontEnd>(cfg_.front_end);
   next_id_ = 1;
   stats_ = {};
-  return Status::Ok;
 }
 
 Status VehiclePipeline::push_scan(const lms200::Scan& scan, std::int64_t t_ns) {

@@ -114,6 +114,11 @@ class VehiclePipeline {
   float min_confidence() const { return min_confidence_; }
 
  private:
+  /// Both inits: forget the running state, take `cfg`, validate its front end.
+  Status reset_to(const VehiclePipelineConfig& cfg, std::span<char> message);
+  /// Both inits, last: the vehicle buffer and the front end for cfg_, counters and ids reset.
+  void start_front_end();
+
   VehiclePipelineConfig cfg_;
   std::unique_ptr<cloud::VehicleFrontEnd> front_end_;
   cloud::Vehicle vehicle_;
