@@ -13,6 +13,7 @@
 #include "config.hpp"
 #include "runtime.hpp"
 #include "support/alloc_counter.hpp"
+#include "inproc_replay.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -75,18 +76,9 @@ struct Replay {
 /// One in-process replay (truth speeds) with the given model and [model] settings.
 Replay replay(const fs::path& model, float min_confidence, const std::string& head, const std::string& tag) {
   const RejectFixture& f = fixture();
-  avcd::AvcdConfig cfg;
-  cfg.model.path = model.string();
+  auto [cfg, mode] = avcd_test::in_process_replay(model, f.dir / (tag + ".jsonl"), f.session, "truth");
   cfg.model.min_confidence = min_confidence;
   cfg.model.head = head;
-  cfg.events.path = (f.dir / (tag + ".jsonl")).string();
-  cfg.events.echo_stdout = false;
-  cfg.status.interval_s = 0;
-  avcd::RunMode mode;
-  mode.replay = true;
-  mode.session_dir = f.session.string();
-  mode.speed = "truth";
-  mode.print_summary = false;
   avcd::AllocHooks hooks{&hook_begin, &hook_count};
   Replay r;
   EXPECT_EQ(avcd::run_pipeline(cfg, mode, &hooks, &r.res), 0) << r.res.error;

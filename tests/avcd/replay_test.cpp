@@ -13,6 +13,7 @@
 #include "config.hpp"
 #include "runtime.hpp"
 #include "support/alloc_counter.hpp"
+#include "inproc_replay.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -112,16 +113,7 @@ std::uint64_t hook_count() { return t_scope ? t_scope->count() : 0; }
 TEST(AvcdReplay, InProcessEventsMatchTruthAndNoAllocationAfterWarmup) {
   const Fixture& f = fixture();
   ASSERT_TRUE(f.error.empty()) << f.error;
-  avcd::AvcdConfig cfg;
-  cfg.model.path = f.model.string();
-  cfg.events.path = (f.dir / "inproc.jsonl").string();
-  cfg.events.echo_stdout = false;
-  cfg.status.interval_s = 0;
-  avcd::RunMode mode;
-  mode.replay = true;
-  mode.session_dir = f.session.string();
-  mode.speed = "truth";
-  mode.print_summary = false;
+  const auto [cfg, mode] = avcd_test::in_process_replay(f.model, f.dir / "inproc.jsonl", f.session, "truth");
   avcd::AllocHooks hooks{&hook_begin, &hook_count};
   avcd::RunResult res;
   ASSERT_EQ(avcd::run_pipeline(cfg, mode, &hooks, &res), 0) << res.error;
@@ -174,16 +166,7 @@ TEST(AvcdReplay, InProcessCameraPathSpeedsAndAllocationsPerFrame) {
                      f.dir / "sim2.err");
   ASSERT_EQ(rc, 0) << read_file(f.dir / "sim2.err");
   const json truth = json::parse(read_file(s2 / "truth.json"));
-  avcd::AvcdConfig cfg;
-  cfg.model.path = f.model.string();
-  cfg.events.path = (f.dir / "camera.jsonl").string();
-  cfg.events.echo_stdout = false;
-  cfg.status.interval_s = 0;
-  avcd::RunMode mode;
-  mode.replay = true;
-  mode.session_dir = s2.string();
-  mode.speed = "camera";
-  mode.print_summary = false;
+  const auto [cfg, mode] = avcd_test::in_process_replay(f.model, f.dir / "camera.jsonl", s2, "camera");
   avcd::AllocHooks hooks{&hook_begin, &hook_count};
   avcd::RunResult res;
   ASSERT_EQ(avcd::run_pipeline(cfg, mode, &hooks, &res), 0) << res.error;
@@ -250,16 +233,7 @@ TEST(AvcdReplay, InProcessCameraLostMidSessionFallsBackToTheLastGoodSpeed) {
   ASSERT_LT(keep, n_frames);
   fs::resize_file(frames, header + keep * record + record / 2);  // inside a record
 
-  avcd::AvcdConfig cfg;
-  cfg.model.path = f.model.string();
-  cfg.events.path = (f.dir / "camera_lost.jsonl").string();
-  cfg.events.echo_stdout = false;
-  cfg.status.interval_s = 0;
-  avcd::RunMode mode;
-  mode.replay = true;
-  mode.session_dir = s3.string();
-  mode.speed = "camera";
-  mode.print_summary = false;
+  const auto [cfg, mode] = avcd_test::in_process_replay(f.model, f.dir / "camera_lost.jsonl", s3, "camera");
   avcd::RunResult res;
   ASSERT_EQ(avcd::run_pipeline(cfg, mode, nullptr, &res), 0) << res.error;
   const auto events = parse_events(read_file(cfg.events.path));
