@@ -478,6 +478,47 @@ TEST(CameraSpeedSource, StreamedMeasurementsAnswerBeforeTheTrackFinishes) {
   EXPECT_TRUE(quiet.ready(q));
 }
 
+TEST(CameraSpeedSource, AQueueOfTwoVehiclesOnOneTrack) {
+  // As on avc-sim's `--vehicles 8 --classes bike,suv --motion stop_and_go --seed 1`: track 1
+  // measures vehicle A through its pass [10, 15] s at 3 m/s, then (A gone, 3.6 m after its
+  // pass) stands on vehicle B queued behind it, and measures B pulling away (1.2 m/s²) through
+  // B's pass [21.8, 23.3] s; track 2 is a fragment of B at 1.2 m/s. B's speed is track 1's over
+  // its pass (2.34 m/s), not the fragment's; with reuse off (the rule before) it was the fragment.
+  for (const float reuse_m : {4.0f, 0.0f}) {
+    CameraSpeedConfig cfg;
+    cfg.track_reuse_distance_m = reuse_m;
+    CameraSpeedSource src(cfg);
+    src.note_camera_state(CameraState::Ok, 0);
+    PassSpeed out(4);
+    bool asked_a = false;
+    for (std::int64_t t_ns = 10'000'000'000; t_ns <= 24'000'000'000; t_ns += 40'000'000) {
+      const double t = static_cast<double>(t_ns) * 1e-9;
+      TrackSample x;
+      x.t_ns = t_ns;
+      x.measured_mps = t <= 16.2 ? 3.f : static_cast<float>(1.2 * std::max(0.0, t - 20.6));
+      src.add_sample(1, x);
+      if (t >= 22.6) src.add_sample(2, TrackSample{t_ns, 1.2f});
+      src.note_frame_time(t_ns);
+      if (!asked_a && src.ready(pass(10.0, 15.0))) {
+        ASSERT_EQ(src.pass_speed(pass(10.0, 15.0), &out), Status::Ok);
+        EXPECT_EQ(src.last_decision().track_id, 1);
+        EXPECT_NEAR(out.mean_speed_mps, 3.f, 1e-4f);
+        asked_a = true;
+      }
+    }
+    ASSERT_TRUE(asked_a);
+    ASSERT_EQ(src.pass_speed(pass(21.8, 23.3), &out), Status::Ok);
+    if (reuse_m > 0.f) {
+      EXPECT_EQ(src.last_decision().track_id, 1);
+      EXPECT_NEAR(out.mean_speed_mps, 2.34f, 0.02f);
+      EXPECT_NEAR(out.quality.coverage, 1.f, 0.02f);
+    } else {
+      EXPECT_EQ(src.last_decision().track_id, 2);
+      EXPECT_LT(out.mean_speed_mps, 1.3f);
+    }
+  }
+}
+
 TEST(CameraSpeedSource, RingOverwritesTheOldestAndCountsIt) {
   CameraSpeedConfig cfg;
   cfg.max_tracks = 2;

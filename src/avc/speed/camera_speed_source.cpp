@@ -54,6 +54,7 @@ void CameraSpeedSource::add_sample(std::uint32_t track_id, const TrackSample& s)
   samples_[sample_head_] = Sample{track_id, s.t_ns, s.measured_mps};
   sample_head_ = (sample_head_ + 1) % cfg_.max_samples;
   if (sample_count_ < cfg_.max_samples) ++sample_count_;
+  note_used_sample(track_id, s.t_ns, s.measured_mps);
 }
 
 void CameraSpeedSource::add_track(const SpeedTrack& t, std::span<const TrackSample> samples) {
@@ -65,21 +66,6 @@ void CameraSpeedSource::add_track(const SpeedTrack& t, std::span<const TrackSamp
   e.occupied = true;
   head_ = (head_ + 1) % cfg_.max_tracks;
   ++stats_.tracks;
-}
-
-bool CameraSpeedSource::id_used(std::uint32_t id) const {
-  for (std::size_t i = 0; i < used_n_; ++i)
-    if (used_ids_[i] == id) return true;
-  return false;
-}
-
-void CameraSpeedSource::mark_used(std::uint32_t id) {
-  if (id_used(id)) return;
-  used_ids_[used_head_] = id;
-  used_head_ = (used_head_ + 1) % kUsedIds;
-  if (used_n_ < kUsedIds) ++used_n_;
-  for (std::size_t i = 0; i < cfg_.max_tracks; ++i)
-    if (ring_[i].occupied && ring_[i].track.id == id) ring_[i].used = true;
 }
 
 const CameraSpeedSource::Entry* CameraSpeedSource::entry_of(std::uint32_t id) const {
@@ -112,9 +98,7 @@ CameraSpeedSource::WindowBest CameraSpeedSource::best_in_window(const PassQuery&
     std::size_t j = 0;
     while (j < nc && c[j].id != s.track_id) ++j;
     if (j == nc) {
-      if (nc == kCandidates || id_used(s.track_id)) continue;
-      const Entry* e = entry_of(s.track_id);
-      if (e != nullptr && e->used) continue;
+      if (nc == kCandidates || !free_at(s.track_id, s.t_ns)) continue;
       c[nc++] = Cand{s.track_id, 0, 0, {}, {}};
     }
     c[j].forward += s.speed_mps > cfg_.min_speed_mps;
@@ -209,7 +193,7 @@ Status CameraSpeedSource::pass_speed(const PassQuery& q, PassSpeed* out) {
     if (b.found && b.all >= cfg_.min_pass_samples && b.mean > cfg_.min_speed_mps) {
       const Entry* e = entry_of(b.track_id);
       const float plane = e != nullptr ? e->track.plane_y_m : std::numeric_limits<float>::quiet_NaN();
-      mark_used(b.track_id);
+      mark_used(b.track_id, q.t_end_ns);
       SpeedQuality sq;
       sq.samples = b.all;
       sq.spread_mps = static_cast<float>(b.spread_mps);
@@ -252,7 +236,7 @@ Status CameraSpeedSource::pass_speed(const PassQuery& q, PassSpeed* out) {
   }
   if (best < cfg_.max_tracks) {
     const SpeedTrack& t = ring_[best].track;
-    mark_used(t.id);
+    mark_used(t.id, q.t_end_ns);
     SpeedQuality sq;  // the whole track's measurements: coverage of this pass unknown
     sq.samples = t.measurements;
     sq.spread_mps = t.measured_sigma_mps;
@@ -262,7 +246,7 @@ Status CameraSpeedSource::pass_speed(const PassQuery& q, PassSpeed* out) {
   const char* why = nullptr;
   if (best_any < cfg_.max_tracks) {
     Entry& e = ring_[best_any];
-    mark_used(e.track.id);
+    mark_used(e.track.id, q.t_end_ns);
     why = e.track.issue == TrackIssue::Dark ? "track lost (dark)" : "track lost";
     decision_.track_id = e.track.id;
   } else if (state_ == CameraState::Missing) {

@@ -91,6 +91,13 @@ struct CameraSpeedConfig {
   float chain_max_jump_ratio = 0.25f;
   float chain_max_accel_mps2 = 3.f;
   double chain_min_uncovered_s = 0.08;  ///< smaller uncovered ends are only held
+  /// A track that answered a pass may answer a later one from its measurements taken after it
+  /// has travelled this far (its measured ∫v dt, m) since that pass's end (camera_speed_reuse.cpp:
+  /// one track following two queued vehicles). The vehicle's back is at x = 0 at its pass's end
+  /// and leaves the view after view_x_max_m (3.52 m for the default installation), so what the
+  /// track follows beyond that is another vehicle; 0.5 m is the margin for the measurement's
+  /// error. <= 0: a track answers one pass only.
+  float track_reuse_distance_m = 4.0f;
 };
 
 /// How the last pass_speed() was answered.
@@ -204,7 +211,13 @@ class CameraSpeedSource final : public SpeedSource {
   /// Extends the best track's time average `ta` over the pass's uncovered ends (see the config).
   void chain_ends(const PassQuery& q, std::span<const std::uint32_t> ids, std::uint32_t best_id, TimeAverage* ta) const;
   bool id_used(std::uint32_t id) const;
-  void mark_used(std::uint32_t id);
+  /// Marks track `id` as having answered a pass ending at pass_end_ns (camera_speed_reuse.cpp).
+  void mark_used(std::uint32_t id, std::int64_t pass_end_ns);
+  /// Whether a measurement of track `id` at t_ns may answer a pass: the track has answered none,
+  /// or it had travelled track_reuse_distance_m since the end of the last one it answered.
+  bool free_at(std::uint32_t id, std::int64_t t_ns) const;
+  /// Adds a streamed measurement to the distance a used track has travelled since its pass.
+  void note_used_sample(std::uint32_t id, std::int64_t t_ns, float v);
   const Entry* entry_of(std::uint32_t id) const;
   Status answer(std::uint32_t track_id, float plane_y_m, const PassQuery& q, float speed, std::uint32_t n_pass,
                 double overlap, const SpeedQuality& quality, PassSpeed* out);
@@ -218,8 +231,16 @@ class CameraSpeedSource final : public SpeedSource {
   std::int64_t camera_time_ns_ = std::numeric_limits<std::int64_t>::min();
   SpeedDecision decision_{};
   CameraSpeedStats stats_{};
-  static constexpr std::size_t kUsedIds = 64;  ///< tracks answered before they finished
-  std::array<std::uint32_t, kUsedIds> used_ids_{};
+  static constexpr std::size_t kUsedIds = 64;  ///< tracks that answered a pass (ring)
+  struct UsedTrack {
+    std::uint32_t id = 0;
+    std::int64_t pass_end_ns = 0;  ///< end of the last pass it answered
+    std::int64_t last_t_ns = 0;    ///< its last measurement after that (pass_end_ns: none yet)
+    float last_v = 0.f;
+    double travelled_m = 0.0;  ///< ∫v dt of its measurements since pass_end_ns
+    std::int64_t free_from_ns = std::numeric_limits<std::int64_t>::max();  ///< when that reached the reuse distance
+  };
+  std::array<UsedTrack, kUsedIds> used_ids_{};
   std::size_t used_head_ = 0, used_n_ = 0;
 };
 
