@@ -40,9 +40,18 @@ TEST(FarSideHistogram, LeavesAMirrorOutAndKeepsALoneFarEdge) {
   for (int i = 0; i < 20; ++i) h.add(1.7f);
   h.add(3.55f);
   EXPECT_NEAR(h.far_side_m(), 3.55f, bin);
+  EXPECT_NEAR(h.far_side_m(3.4f), 3.55f, bin);
   // non-finite values (a scan without a supported point) are ignored
   h.add(-INFINITY);
   EXPECT_EQ(h.count(), 21u);
+  // a bike standing in the scan plane (avc-sim --vehicles 8 --classes bike,suv --motion
+  // stop_and_go --seed 1, its 6th vehicle, 1.76 m high): 41 scans at its side (2.70 m), one with
+  // points 2 m beyond it: an outlier, not a far side the scanner rarely sees (-20 % before)
+  h.reset(0.7f, 4.8f);
+  for (int i = 0; i < 41; ++i) h.add(2.70f);
+  h.add(4.79f);
+  EXPECT_NEAR(h.far_side_m(1.76f), 2.70f, bin);
+  EXPECT_NEAR(h.far_side_m(), 4.79f, bin);  // without the height: the lone edge, as for the truck
 }
 
 }  // namespace

@@ -17,8 +17,9 @@
 // road's, so points beyond the side) put 5-10 % of the scans' plain largest y 0.4-1.1 m beyond
 // the side. Not the maximum: a car's mirror reaches 0.1-0.2 m beyond its side in ~5 % of the
 // scans (the maximum made cars 1.5-2.7 % slow), so the value below the top 6 % of the scans;
-// but when the maximum lies more than kLoneEdgeM beyond that, the far side was seen in only a
-// scan or two (a short cab in front of a tall box at speed) and the maximum is taken.
+// but when the maximum lies more than kLoneEdgeM beyond that, and the vehicle is tall, the far
+// side was seen in only a scan or two (a short cab in front of a tall box at speed) and the
+// maximum is taken.
 // Measured on avc-sim sessions (seeds 1 and 2: trucks and buses; seed 1 laser only: cars), the
 // error against the true side is -0.14 .. +0.02 m for 16 of 18 trucks and buses and 15 of 16
 // cars (docs/camera.md "Speed tail"), where the mean was 0.6-1.9 m short for every box truck and
@@ -89,13 +90,18 @@ class FarSideHistogram {
 
   static constexpr float kTopFraction = 0.06f;  ///< above the mirrors' share of the scans
   static constexpr float kLoneEdgeM = 0.35f;    ///< beyond a mirror's reach
+  /// Only a body this tall (m) hides its far side from the scanner (issue 15): in lower
+  /// vehicles a lone far edge is an outlier scan (a slow or standing car or bike is seen in
+  /// 40-300 scans, one of which may hold points 1-2 m beyond its side: a bike's far side 4.79 m
+  /// for 2.78, a jeep's 4.45 for 3.19, each speed 15-20 % slow).
+  static constexpr float kLoneEdgeMinHeightM = 2.6f;
 
-  /// The far side (m), see above; NaN when empty.
-  float far_side_m() const {
+  /// The far side (m) of a vehicle whose highest point is height_m, see above; NaN when empty.
+  float far_side_m(float height_m = std::numeric_limits<float>::infinity()) const {
     const float top = kth_largest(1);
     const auto k = 1u + static_cast<std::uint32_t>(kTopFraction * static_cast<float>(n_));
     const float below = kth_largest(std::min(k, n_));
-    return top - below > kLoneEdgeM ? top : below;
+    return top - below > kLoneEdgeM && height_m >= kLoneEdgeMinHeightM ? top : below;
   }
 
   /// The k-th largest value added (k >= 1), at its bin's centre (m); NaN with fewer than k.

@@ -417,7 +417,7 @@ const speed::PassQuery* VehicleFrontEnd::peek_pending() const {
   q.far_side_y_m = s.occupied_rows > 0 ? static_cast<float>(s.sum_max_y / static_cast<double>(s.occupied_rows))
                                        : std::numeric_limits<float>::quiet_NaN();
   // far_side.hpp: from the scans' supported far edges (else the mean of the scans' largest y)
-  const float far = s.far_side.far_side_m();
+  const float far = s.far_side.far_side_m(s.max_height_m);
   if (std::isfinite(far)) q.far_side_y_m = far;
   return &peek_query_;
 }
