@@ -470,6 +470,50 @@ TEST(SpeedEstimator, StopAndGoBesideAGhostKeepsTheDistance) {
   EXPECT_LT(on.first_moving_again_s, on.truth_go_s + 0.5);
 }
 
+TEST(SpeedEstimator, MeasurementsAreStampedInTheMiddleOfTheFrameInterval) {
+  // A vehicle accelerating from 3 px/frame at 0.08 px/frame² (0.6 m/s at 0.4 m/s²): a frame's
+  // displacement is the mean speed over the interval from the frame before, so its sample is
+  // stamped half a frame earlier (measurement_t_ns); stamped at the frame's own time it read
+  // a/2 = 0.04 px/frame (0.4-1.3 %) slow (issue 15: cars pulling away from a stop 2-6 % slow).
+  VisionConfig cfg = synthetic_config();
+  SpeedEstimator est;
+  ASSERT_EQ(est.configure(cfg), Status::Ok) << est.last_error();
+  avc::test::SyntheticVideo video(avc::test::SyntheticScene{});
+  const auto& sc = video.scene();
+  const int warmup = 40;
+  const double v0 = 3.0, a = 0.08;  // px/frame, px/frame²
+  PassResult pr;
+  for (int i = 0;; ++i) {
+    const double k = i - warmup;
+    const double x = i < warmup ? std::nan("") : sc.width + 5.0 - v0 * k - 0.5 * a * k * k;
+    if (!std::isnan(x) && x < -sc.car_w - 10.0) break;
+    const GrayFrame f{video.render(x), static_cast<std::uint16_t>(sc.width), static_cast<std::uint16_t>(sc.height),
+                      static_cast<std::size_t>(sc.width), i * kPeriodNs, static_cast<std::uint32_t>(i)};
+    ASSERT_EQ(est.process(f), Status::Ok) << est.last_error();
+    if (i > 0) {
+      EXPECT_EQ(est.measurement_t_ns(), i * kPeriodNs - kPeriodNs / 2);
+    }
+    collect(est, &pr);
+  }
+  est.flush();
+  collect(est, &pr);
+  ASSERT_FALSE(pr.tracks.empty());
+  std::vector<double> at_stamp, at_frame;  // measured - truth (px/frame)
+  const double px_per_mps = kFx / kZ / 25.0;
+  for (const auto& smp : pr.samples)
+    for (const auto& x : smp) {
+      if (!std::isfinite(x.measured_mps)) continue;
+      const double k = sec(x.t_ns) / 0.04 - warmup;  // frames since the start, at the stamp
+      at_stamp.push_back(x.measured_mps * px_per_mps - (v0 + a * k));
+      at_frame.push_back(x.measured_mps * px_per_mps - (v0 + a * (k + 0.5)));
+    }
+  ASSERT_GT(at_stamp.size(), 40u);
+  std::printf("accelerating vehicle, %zu measurements: median error %+.4f px/frame at their stamp, %+.4f at the frame time\n",
+              at_stamp.size(), median(at_stamp), median(at_frame));
+  EXPECT_NEAR(median(at_stamp), 0.0, 0.015);
+  EXPECT_NEAR(median(at_frame), -a / 2, 0.015);
+}
+
 TEST(SpeedEstimator, OpenCvStagesAllocations) {
   const StageAllocs s = opencv_stage_allocs();
   std::printf(

@@ -389,6 +389,7 @@ const std::uint8_t* SpeedEstimator::foreground() const { return impl_->fg.data; 
 std::size_t SpeedEstimator::foreground_stride() const { return impl_->fg.step[0]; }
 double SpeedEstimator::view_x_min_m() const { return impl_->view_x_min; }
 double SpeedEstimator::view_x_max_m() const { return impl_->view_x_max; }
+std::int64_t SpeedEstimator::measurement_t_ns() const { return impl_->measured_t_ns; }
 EstimatorStats SpeedEstimator::stats() const { return impl_->stats; }
 const VisionConfig& SpeedEstimator::config() const { return impl_->cfg; }
 const char* SpeedEstimator::last_error() const { return impl_->error.data(); }

@@ -289,6 +289,9 @@ class SpeedEstimator {
 
   std::size_t active_tracks() const;
   TrackView track(std::size_t i) const;
+  /// The time the last frame's measurements (track(i).measured_mps) stand for: the middle of the
+  /// interval from the frame before (ns, the frames' clock). Stamp streamed samples with it.
+  std::int64_t measurement_t_ns() const;
   /// The cleaned foreground mask of the last processed frame (ROI size, 0/255), and its stride.
   const std::uint8_t* foreground() const;
   std::size_t foreground_stride() const;

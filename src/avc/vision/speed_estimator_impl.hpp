@@ -112,6 +112,10 @@ struct SpeedEstimator::Impl {
   FixedVector<std::int32_t> votes;       ///< [track * max_blobs + blob]
 
   std::int64_t prev_t_ns = 0;
+  /// The time this frame's measurements stand for: the middle of the interval from the previous
+  /// frame (a displacement over it is the mean speed over it; stamped at the frame's own time it
+  /// lagged half a frame: 2-6 % slow for a car pulling away from a stop, issue 15).
+  std::int64_t measured_t_ns = 0;
   bool have_prev_t = false;
   std::uint64_t frames_seen = 0;
   int freeze_run = 0;  ///< consecutive frames with a stopped vehicle

@@ -88,6 +88,7 @@ SpeedEstimator::Impl::FrameContext SpeedEstimator::Impl::start_frame(const GrayF
   x.dt = have_prev_t ? static_cast<double>(f.t_ns - prev_t_ns) / kNsPerS : 0.0;
   x.gap = !have_prev_t || !(x.dt > 0.0) || x.dt > c.max_frame_gap_s;
   x.can_track = prev_valid && !x.gap;
+  measured_t_ns = have_prev_t ? f.t_ns - (f.t_ns - prev_t_ns) / 2 : f.t_ns;
   prev_t_ns = f.t_ns;
   have_prev_t = true;
   // The ROI is a header on the caller's pixels: no copy.
@@ -513,7 +514,7 @@ void SpeedEstimator::Impl::update_tracks(const FrameContext& x, FrameResult& r) 
       continue;
     }
     // the profile has one sample per frame in which the vehicle was seen (not the missed ones)
-    if (t.missed == 0 && t.kf.initialized()) push_sample(t, x.t_ns, t.last_measured);
+    if (t.missed == 0 && t.kf.initialized()) push_sample(t, measured_t_ns, t.last_measured);
     ++t.frames_since_detect;
     // Periodic re-detection follows the vehicle's newly visible parts; not while it stands still:
     // the features it had when it stopped are on it, new ones could land on ghosts of the frozen

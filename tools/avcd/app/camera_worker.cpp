@@ -173,7 +173,7 @@ void CameraWorker::push_samples(std::int64_t t_ns) {
     sm.kind = CameraMsg::Kind::Sample;
     sm.t_ns = t_ns;
     sm.track_id = tv.id;
-    sm.sample.t_ns = t_ns;
+    sm.sample.t_ns = estimator_.measurement_t_ns();  // mid-interval: what the displacement measures
     sm.sample.measured_mps = tv.measured_mps;
     sm.sample.kalman_mps = tv.kalman_mps;
     sm.sample.mean_mps = tv.mean_mps;
