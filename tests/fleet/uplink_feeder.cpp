@@ -1,13 +1,16 @@
 // uplink_feeder: the uplink without the vehicle pipeline, for the fleet tests and the benchmark
 // (tests/fleet, tools/bench_fleet.sh). It logs synthetic events into the durable event log
-// exactly as avcd's processing thread does (seq recovered from the log, EventLog::append, then
-// the logged seq handed to the uplink) and runs the real uplink (tools/avcd/uplink) from the
-// same avcd config file ([events], [uplink]). Not a fake: the log, libmosquitto and the broker
-// are the real ones; only the vehicles are made up.
-//   uplink_feeder --config FILE --count N [--rate EVENTS_PER_S] [--drain S] [--rss-every S]
+// as avcd's processing thread does (seq recovered from the log; group commit: every event due
+// at that moment, at most --group, is written with EventLog::write, then one EventLog::sync,
+// then the group's last seq is handed to the uplink) and runs the real uplink
+// (tools/avcd/uplink) from the same avcd config file ([events], [uplink]). Not a fake: the log,
+// libmosquitto and the broker are the real ones; only the vehicles are made up.
+//   uplink_feeder --config FILE --count N [--rate EVENTS_PER_S] [--group N] [--drain S] [--rss-every S]
+// --rate 0: as fast as the log syncs (every group full); --group 1: one fdatasync per event.
 // Prints "feeder: ..." lines on stderr; exit 0, or 2 when the uplink refuses to start.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cinttypes>
@@ -42,6 +45,7 @@ int main(int argc, char** argv) {
   std::string config;
   long long count = 0;
   double rate = 0.0, drain_s = 30.0, rss_every_s = 0.0;
+  long long max_group = 64;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string a = argv[i];
     if (a == "--config")
@@ -50,6 +54,8 @@ int main(int argc, char** argv) {
       count = std::atoll(argv[i + 1]);
     else if (a == "--rate")
       rate = std::atof(argv[i + 1]);
+    else if (a == "--group")
+      max_group = std::max(1LL, std::atoll(argv[i + 1]));
     else if (a == "--drain")
       drain_s = std::atof(argv[i + 1]);
     else if (a == "--rss-every")
@@ -81,27 +87,42 @@ int main(int argc, char** argv) {
   const auto t0 = std::chrono::steady_clock::now();
   auto last_rss = t0;
   char buf[avc::pipeline::kMaxEventJsonBytes];
-  for (long long i = 0; i < count; ++i) {
-    avc::pipeline::Event e;
-    e.id = static_cast<std::uint64_t>(i + 1);
-    e.class_id = static_cast<int>(i % avc::kNumClasses);
-    e.best_guess_id = e.class_id;
-    e.confidence = 0.9f;
-    e.head = "svm";
-    e.model_id = "feeder-model";
-    e.speed_mps = 10.f;
-    e.speed_source = "configured";
-    e.length_m = 4.5f;
-    e.t_end_s = static_cast<double>(i);
-    e.seq = seq++;
-    const std::size_t n = avc::pipeline::format_event_json(e, buf);
-    if (log.append(std::span<const char>(buf, n)) != avc::Status::Ok)
-      std::fprintf(stderr, "feeder: event %" PRIu64 " NOT written: %s\n", e.seq, log.last_error());
-    else
-      logged.store(e.seq, std::memory_order_release);
-    if (rate > 0)
+  std::uint64_t groups = 0, failed = 0;
+  for (long long i = 0; i < count;) {
+    // The group: every event due by now (paced: the rate's schedule), at most max_group.
+    const double t_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    const long long due = rate > 0 ? std::min(count, static_cast<long long>(t_s * rate) + 1) : count;
+    if (due <= i) {
       std::this_thread::sleep_until(
-          t0 + std::chrono::microseconds(static_cast<long long>((static_cast<double>(i) + 1) * 1e6 / rate)));
+          t0 + std::chrono::microseconds(static_cast<long long>(static_cast<double>(i) * 1e6 / rate)));
+      continue;
+    }
+    const long long end = std::min(due, i + max_group);
+    const std::uint64_t first_seq = seq;
+    for (; i < end; ++i) {
+      avc::pipeline::Event e;
+      e.id = static_cast<std::uint64_t>(i + 1);
+      e.class_id = static_cast<int>(i % avc::kNumClasses);
+      e.best_guess_id = e.class_id;
+      e.confidence = 0.9f;
+      e.head = "svm";
+      e.model_id = "feeder-model";
+      e.speed_mps = 10.f;
+      e.speed_source = "configured";
+      e.length_m = 4.5f;
+      e.t_end_s = static_cast<double>(i);
+      e.seq = seq++;
+      const std::size_t n = avc::pipeline::format_event_json(e, buf);
+      (void)log.write(std::span<const char>(buf, n));
+    }
+    ++groups;
+    if (log.sync() != avc::Status::Ok) {  // one fdatasync for the group; a failure fails all of it
+      failed += seq - first_seq;
+      std::fprintf(stderr, "feeder: events %" PRIu64 "..%" PRIu64 " NOT written: %s\n", first_seq, seq - 1,
+                   log.last_error());
+    } else {
+      logged.store(seq - 1, std::memory_order_release);  // durable: the uplink may send them
+    }
     const auto now = std::chrono::steady_clock::now();
     if (rss_every_s > 0 && std::chrono::duration<double>(now - last_rss).count() >= rss_every_s) {
       std::fprintf(stderr, "feeder: t=%.1f s logged=%" PRIu64 " acked=%" PRIu64 " rss_kib=%ld\n",
@@ -110,7 +131,10 @@ int main(int argc, char** argv) {
     }
   }
   const double log_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::fprintf(stderr, "feeder: logged up to seq %" PRIu64 " in %.2f s; draining\n", logged.load(), log_s);
+  std::fprintf(stderr, "feeder: logged up to seq %" PRIu64 " in %.2f s (%" PRIu64 " groups, %.1f events per fdatasync, %" PRIu64
+               " failed); draining\n",
+               logged.load(), log_s, groups, groups ? static_cast<double>(count) / static_cast<double>(groups) : 0.0,
+               failed);
   up.stop(drain_s);
   const double total_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::fprintf(stderr,

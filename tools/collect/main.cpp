@@ -4,13 +4,15 @@
 //   avc-collect export --db FILE --csv [--out FILE]               every event as CSV
 // run subscribes to avc/+/+/events (QoS 1) and avc/+/+/status with a persistent session
 // (clean_session = false, a fixed client id), so the broker keeps the events for it while it is
-// away. Each event is committed to SQLite inside the message callback, and the PUBACK goes out
-// only after the callback returned (see mosquitto_threaded_set below), so an acknowledged event
-// is always in the database.
+// away. Batch commit: the collector runs libmosquitto's loop itself (mosquitto_loop_read, then
+// one SQLite COMMIT for every message read, then mosquitto_loop_write sends their PUBACKs), so
+// an acknowledged event is always in the database (see run_loop below).
 #include <mosquitto.h>
+#include <poll.h>
 #include <signal.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -55,12 +57,24 @@ struct RunOptions {
 struct Collector {
   avc_collect::Store store;
   std::uint64_t stored = 0, duplicates = 0, bad = 0, db_errors = 0, statuses = 0;
+  std::uint64_t batch = 0;  ///< messages read since the last commit (their PUBACKs are queued, not sent)
+  std::uint64_t commits = 0, committed_messages = 0;
   bool connected = false;
   char refused[256] = {};
 };
 
+[[noreturn]] void die_db(Collector& c) {
+  // Not stored: stop before any PUBACK of the batch goes out, so that the broker keeps the
+  // messages for the next run (the persistent session redelivers them).
+  ++c.db_errors;
+  std::fprintf(stderr, "avc-collect: database: %s; stopping (the broker keeps the events)\n", c.store.last_error().c_str());
+  std::fflush(stderr);
+  std::_Exit(1);
+}
+
 void on_message(mosquitto*, void* obj, const mosquitto_message* msg) {
   auto& c = *static_cast<Collector*>(obj);
+  if (c.batch++ == 0 && !c.store.begin_batch()) die_db(c);
   std::string_view site, lane, kind;
   const std::string_view payload(static_cast<const char*>(msg->payload), static_cast<std::size_t>(msg->payloadlen));
   if (!avc_collect::split_topic(msg->topic, &site, &lane, &kind)) {
@@ -84,14 +98,7 @@ void on_message(mosquitto*, void* obj, const mosquitto_message* msg) {
       std::fprintf(stderr, "avc-collect: %s: %s: '%.*s'; ignored\n", msg->topic, c.store.last_error().c_str(),
                    static_cast<int>(std::min<std::size_t>(payload.size(), 80)), payload.data());
       break;
-    case R::DbError:
-      // Not stored: stop before the PUBACK goes out, so that the broker keeps the message for
-      // the next run (the persistent session redelivers it).
-      ++c.db_errors;
-      std::fprintf(stderr, "avc-collect: database: %s; stopping (the broker keeps the event)\n",
-                   c.store.last_error().c_str());
-      std::fflush(stderr);
-      std::_Exit(1);
+    case R::DbError: die_db(c);
   }
 }
 
@@ -118,6 +125,46 @@ void on_subscribe(mosquitto*, void*, int, int n, const int* granted) {
 
 void on_disconnect(mosquitto*, void* obj, int) { static_cast<Collector*>(obj)->connected = false; }
 
+/// Commits the open batch (every message read since the last commit). A failed COMMIT stops
+/// the collector before any of the batch's PUBACKs is written.
+void commit_batch(Collector& c) {
+  if (!c.store.commit_batch()) die_db(c);
+  ++c.commits;
+  c.committed_messages += c.batch;
+  c.batch = 0;
+}
+
+/// One turn of the collector's own network loop (instead of mosquitto_loop, which may write
+/// queued PUBACKs before we committed): wait up to timeout_ms for the socket; read every
+/// message available (on_message inserts each into the open transaction; libmosquitto queues
+/// its PUBACK, threaded mode, and writes nothing); COMMIT them in one transaction; only then
+/// write the queued packets (the PUBACKs), and keepalive. How many messages a batch holds is
+/// bounded by the broker's in-flight window for this client (mosquitto: max_inflight_messages,
+/// default 20, for an MQTT 3.1.1 client): the broker sends no more until we acknowledge.
+/// @return MOSQ_ERR_SUCCESS or the connection's error.
+int loop_once(mosquitto* m, Collector& c, int timeout_ms) {
+  const int sock = mosquitto_socket(m);
+  if (sock < 0) return MOSQ_ERR_NO_CONN;
+  pollfd pfd{sock, static_cast<short>(POLLIN | (mosquitto_want_write(m) ? POLLOUT : 0)), 0};
+  const int ready = ::poll(&pfd, 1, timeout_ms);
+  if (ready < 0 && errno != EINTR) return MOSQ_ERR_ERRNO;
+  int rc = MOSQ_ERR_SUCCESS;
+  if (ready > 0 && (pfd.revents & (POLLIN | POLLHUP | POLLERR))) {
+    // Read while more is waiting (a batch), but commit at least every 50 ms.
+    const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(50);
+    do {
+      rc = mosquitto_loop_read(m, 1);
+      pfd.events = POLLIN;
+    } while (rc == MOSQ_ERR_SUCCESS && ::poll(&pfd, 1, 0) > 0 && (pfd.revents & POLLIN) &&
+             std::chrono::steady_clock::now() < until);
+  }
+  if (c.batch > 0) commit_batch(c);  // before any PUBACK leaves
+  if (rc != MOSQ_ERR_SUCCESS) return rc;
+  if (mosquitto_want_write(m)) rc = mosquitto_loop_write(m, 1);
+  if (rc != MOSQ_ERR_SUCCESS) return rc;
+  return mosquitto_loop_misc(m);
+}
+
 int run_main(const RunOptions& o) {
   avcd::UplinkUrl url;
   if (std::string why = avcd::parse_uplink_url(o.url, &url); !why.empty())
@@ -141,8 +188,8 @@ int run_main(const RunOptions& o) {
   // libmosquitto 2.0 queues a QoS 1 message's PUBACK *before* it calls on_message, and in the
   // default (unthreaded) mode writes it to the socket at once: a kill between the two would
   // lose an acknowledged event (tests/fleet CollectorKilledAndRestarted caught it). Declared
-  // "threaded", the library only queues it; our mosquitto_loop writes it after on_message has
-  // returned, i.e. after the row is committed.
+  // "threaded", the library only queues it (packet__queue writes only when unthreaded); our
+  // own loop (run_loop) writes the queued PUBACKs after the batch's COMMIT.
   mosquitto_threaded_set(m, true);
   mosquitto_connect_callback_set(m, on_connect);
   mosquitto_disconnect_callback_set(m, on_disconnect);
@@ -168,7 +215,7 @@ int run_main(const RunOptions& o) {
   auto last_stats = std::chrono::steady_clock::now();
   std::string last_error;
   while (!g_stop.load()) {
-    int rc = have_socket ? mosquitto_loop(m, 100, 1) : mosquitto_connect(m, url.host.c_str(), url.port, 30);
+    int rc = have_socket ? loop_once(m, c, 100) : mosquitto_connect(m, url.host.c_str(), url.port, 30);
     if (rc == MOSQ_ERR_SUCCESS && !have_socket) have_socket = true;
     if (rc != MOSQ_ERR_SUCCESS) {
       std::string why = c.refused[0] ? c.refused : rc == MOSQ_ERR_ERRNO ? std::strerror(errno) : mosquitto_strerror(rc);
@@ -177,6 +224,7 @@ int run_main(const RunOptions& o) {
                      why.c_str());
       last_error = why;
       if (have_socket) mosquitto_disconnect(m);
+      if (c.batch > 0) commit_batch(c);  // rows read before the loss: their PUBACKs are lost, the broker resends
       have_socket = false;
       c.connected = false;
       for (double t = 0; t < backoff_s && !g_stop.load(); t += 0.05)
@@ -190,22 +238,25 @@ int run_main(const RunOptions& o) {
     }
     const auto now = std::chrono::steady_clock::now();
     if (o.stats_s > 0 && std::chrono::duration<double>(now - last_stats).count() >= o.stats_s) {
-      std::fprintf(stderr, "avc-collect: stored=%llu duplicates=%llu bad=%llu statuses=%llu broker=%s\n",
+      std::fprintf(stderr, "avc-collect: stored=%llu duplicates=%llu bad=%llu statuses=%llu commits=%llu broker=%s\n",
                    static_cast<unsigned long long>(c.stored), static_cast<unsigned long long>(c.duplicates),
                    static_cast<unsigned long long>(c.bad), static_cast<unsigned long long>(c.statuses),
-                   c.connected ? "up" : "down");
+                   static_cast<unsigned long long>(c.commits), c.connected ? "up" : "down");
       last_stats = now;
     }
   }
+  if (c.batch > 0) commit_batch(c);
   if (have_socket) {
+    (void)mosquitto_loop_write(m, 1);  // the committed batch's PUBACKs
     mosquitto_disconnect(m);
-    mosquitto_loop(m, 100, 1);
+    (void)mosquitto_loop_write(m, 1);
   }
   mosquitto_destroy(m);
   mosquitto_lib_cleanup();
-  std::fprintf(stderr, "avc-collect: stopped: stored=%llu duplicates=%llu bad=%llu\n",
+  std::fprintf(stderr, "avc-collect: stopped: stored=%llu duplicates=%llu bad=%llu commits=%llu (%.1f messages per commit)\n",
                static_cast<unsigned long long>(c.stored), static_cast<unsigned long long>(c.duplicates),
-               static_cast<unsigned long long>(c.bad));
+               static_cast<unsigned long long>(c.bad), static_cast<unsigned long long>(c.commits),
+               c.commits ? static_cast<double>(c.committed_messages) / static_cast<double>(c.commits) : 0.0);
   return 0;
 }
 

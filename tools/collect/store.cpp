@@ -175,12 +175,24 @@ Store::Result Store::upsert_status(std::string_view site, std::string_view lane,
   return step(s);
 }
 
+bool Store::begin_batch() {
+  error_ = exec("BEGIN IMMEDIATE;");
+  return error_.empty();
+}
+
+bool Store::commit_batch() {
+  error_ = exec("COMMIT;");
+  if (error_.empty()) return true;
+  (void)exec("ROLLBACK;");
+  return false;
+}
+
 Store::Result Store::step(sqlite3_stmt* s) {
   if (sqlite3_step(s) != SQLITE_DONE) {
     error_ = sqlite3_errmsg(db_);
     return Result::DbError;
   }
-  return sqlite3_changes(db_) == 1 ? Result::Inserted : Result::Duplicate;  // one statement: its own transaction
+  return sqlite3_changes(db_) == 1 ? Result::Inserted : Result::Duplicate;
 }
 
 std::int64_t Store::count_events() {

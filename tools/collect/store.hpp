@@ -1,7 +1,8 @@
 // avc-collect's SQLite store (docs/fleet.md, "Collector"): one row per event, unique on
 // (site, lane, seq) so that the duplicates of at-least-once delivery are dropped by the
-// database itself; each insert is its own committed transaction (WAL), done before the
-// message's PUBACK goes out.
+// database itself. Batch commit: the collector opens a transaction (begin_batch) for the
+// messages it read, inserts them, and commits them once (commit_batch, WAL) before their
+// PUBACKs go out; outside a batch each insert is its own transaction.
 #pragma once
 #include <cstdint>
 #include <cstdio>
@@ -30,6 +31,11 @@ class Store {
   Result insert_event(std::string_view site, std::string_view lane, std::string_view payload, double received_utc_s);
   /// Keeps the lane's last status message (retained avc/<site>/<lane>/status).
   Result upsert_status(std::string_view site, std::string_view lane, std::string_view payload, double received_utc_s);
+  /// Opens a transaction for a batch of inserts. @return false (last_error()) on a DB error.
+  bool begin_batch();
+  /// Commits the batch: from here on (synchronous=FULL: through a power loss) its rows are
+  /// stored. @return false (last_error()): none of the batch may be acknowledged.
+  bool commit_batch();
   /// Counts per site, lane, class and hour (UTC, of arrival at the collector), then totals per
   /// lane with the seq range and the seqs missing in it.
   std::string print_counts(std::FILE* out);

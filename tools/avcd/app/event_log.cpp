@@ -145,7 +145,15 @@ avc::Status EventLog::open(const Options& options, Recovery* recovery) {
   Recovery rec;
   if (recover_file(options.path, &rec, error_, sizeof error_) != avc::Status::Ok) return avc::Status::IoError;
   if (recovery) *recovery = rec;
-  return open_fd();
+  if (const avc::Status s = open_fd(); s != avc::Status::Ok) return s;
+  // Lines a killed run wrote but had not synced (never reported) are kept, and from now on
+  // counted as logged (the uplink may send them): make them durable first.
+  if (rec.size_before > 0 && ::fdatasync(fd_) != 0) {
+    set_error("fdatasync at open", options_.path, errno);
+    close();
+    return avc::Status::IoError;
+  }
+  return avc::Status::Ok;
 }
 
 avc::Status EventLog::open_fd() {
@@ -176,6 +184,13 @@ void EventLog::close() {
 }
 
 avc::Status EventLog::rotate() {
+  // Lines of the current group are in the file about to be renamed: sync them first (the next
+  // sync() covers only the new file's descriptor).
+  if (unsynced_ > 0 && ::fdatasync(fd_) != 0) {
+    set_error("fdatasync before rotation", options_.path, errno);
+    close();
+    return avc::Status::IoError;
+  }
   close();
   // path.keep-1 -> path.keep, ..., path -> path.1 (keep == 0: the old file is removed).
   char from[4096];
@@ -205,22 +220,24 @@ avc::Status EventLog::rotate() {
   return open_fd();  // syncs the directory: the renames and the new file are durable
 }
 
-avc::Status EventLog::append(std::span<const char> line) {
+avc::Status EventLog::write(std::span<const char> line) {
   if (line.empty() || line.back() != '\n') {
     std::snprintf(error_, sizeof error_, "event log %s: refusing a line without its newline", options_.path.c_str());
     ++errors_;
-    return avc::Status::InvalidArgument;
+    return avc::Status::InvalidArgument;  // nothing written: the group's other lines stand
   }
   if (fd_ < 0) {
     // A previous failure closed the file: try to reopen it (the disk may be back).
     if (open_fd() != avc::Status::Ok) {
       ++errors_;
+      group_failed_ = true;
       return avc::Status::IoError;
     }
   }
   if (size_ > 0 && size_ + line.size() > options_.rotate_bytes) {
     if (rotate() != avc::Status::Ok) {
       ++errors_;
+      group_failed_ = true;
       return avc::Status::IoError;
     }
   }
@@ -233,6 +250,7 @@ avc::Status EventLog::append(std::span<const char> line) {
     if (n <= 0) {
       set_error("write", options_.path, n < 0 ? errno : EIO);
       ++errors_;
+      group_failed_ = true;
       close();  // reopen (and re-examine the size) on the next append
       if (done > 0) {
         // A partial line is on disk: repair it now so that the next line starts clean.
@@ -246,15 +264,35 @@ avc::Status EventLog::append(std::span<const char> line) {
       ::nanosleep(&pause, nullptr);
     }
   }
-  if (::fdatasync(fd_) != 0) {
-    set_error("fdatasync", options_.path, errno);
+  size_ += line.size();
+  ++unsynced_;
+  return avc::Status::Ok;
+}
+
+avc::Status EventLog::sync() {
+  const std::uint64_t group = unsynced_;
+  const bool failed = group_failed_;
+  unsynced_ = 0;
+  group_failed_ = false;
+  if (failed) return avc::Status::IoError;  // last_error() names the write that failed
+  if (group == 0) return avc::Status::Ok;
+  int err = test_sync_errno_;
+  test_sync_errno_ = 0;
+  if (err == 0 && ::fdatasync(fd_) != 0) err = errno;
+  if (err != 0) {
+    set_error("fdatasync", options_.path, err);
     ++errors_;
-    close();
+    close();  // reopen (and re-examine the size) on the next write
     return avc::Status::IoError;
   }
-  size_ += line.size();
-  ++lines_;
+  lines_ += group;
   return avc::Status::Ok;
+}
+
+avc::Status EventLog::append(std::span<const char> line) {
+  const avc::Status w = write(line);
+  const avc::Status s = sync();
+  return w != avc::Status::Ok ? w : s;
 }
 
 }  // namespace avcd

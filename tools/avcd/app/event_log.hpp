@@ -1,10 +1,20 @@
 // The durable JSON Lines event log (docs/avcd.md, "Event log").
 //
 // Guarantees:
-//  - append() writes the whole line with one write() on an O_APPEND descriptor, then
-//    fdatasync()s; only when both succeeded does it return Ok, and only then does avcd report
-//    the event (stdout, GPIO). So every event reported as written survives a kill -9 at any
-//    moment, and (the file system permitting) a power loss.
+//  - Group commit: write() puts one whole line with one write() on an O_APPEND descriptor and
+//    does NOT sync it; sync() issues one fdatasync() for every line written since the last
+//    sync() (the group). A line is durable, and may be reported (stdout, counters, the uplink's
+//    logged seq), only after a sync() covering it returned Ok; avcd reports nothing before.
+//    append() is write() + sync() (a group of one). So every event reported as written
+//    survives a kill -9 at any moment, and (the file system permitting) a power loss; a kill
+//    between write() and sync() can leave lines on disk that were never reported (they are
+//    complete lines, kept and synced by the next open(), which counts them as logged; their seqs
+//    are never reused), never the other way round.
+//  - Lines reach the file in the order of the write() calls (one writer, O_APPEND), so a group
+//    cannot reorder events; a rotation inside a group first fdatasync()s the old file.
+//  - A failure anywhere in a group (a write, the rotation, the fdatasync) fails the whole group:
+//    sync() returns IoError and last_error() names the path and the errno; none of its lines may
+//    be reported (some may be on disk, as after any failed append).
 //  - A kill -9 (or power loss) in the middle of write() can leave a torn last line (a prefix
 //    without its '\n'). open() detects it (the file does not end in '\n', or its last line is
 //    not a '{...}' object, e.g. zeros after a power loss) and truncates the file after the last
@@ -51,11 +61,23 @@ class EventLog {
   /// Appends one complete line (must end with '\n'), rotating first if needed, then syncs.
   /// @return Ok once the line is on stable storage; IoError otherwise (last_error()).
   avc::Status append(std::span<const char> line);
+  /// Group commit, step 1: writes one complete line (rotating first if needed), not synced:
+  /// not durable yet. @return Ok (written), InvalidArgument (no newline) or IoError; any
+  /// failure also fails the group's sync().
+  avc::Status write(std::span<const char> line);
+  /// Group commit, step 2: one fdatasync() for all lines written since the last sync().
+  /// @return Ok: every one of them is on stable storage; IoError: none may be reported (the
+  /// group failed here or in a write()). Ok without unsynced lines.
+  avc::Status sync();
+  /// Lines written and not yet covered by a sync().
+  std::uint64_t unsynced_lines() const { return unsynced_; }
+  /// Test hook: sync() fails with this errno (as if fdatasync had), once. 0: off.
+  void test_fail_next_sync(int err) { test_sync_errno_ = err; }
   void close();
   bool is_open() const { return fd_ >= 0; }
 
   std::uint64_t size_bytes() const { return size_; }
-  std::uint64_t lines_written() const { return lines_; }
+  std::uint64_t lines_written() const { return lines_; }  ///< lines made durable (synced)
   std::uint64_t rotations() const { return rotations_; }
   std::uint64_t errors() const { return errors_; }
   const char* last_error() const { return error_; }
@@ -77,6 +99,9 @@ class EventLog {
   std::uint64_t lines_ = 0;
   std::uint64_t rotations_ = 0;
   std::uint64_t errors_ = 0;
+  std::uint64_t unsynced_ = 0;    ///< lines of the current group (written, not synced)
+  bool group_failed_ = false;     ///< a write or rotation of the current group failed
+  int test_sync_errno_ = 0;
   char error_[512] = {};
 };
 

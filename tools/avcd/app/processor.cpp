@@ -117,21 +117,39 @@ bool Processor::emit_ready(bool final_pass) {
     emit(e);
     any = true;
   }
+  commit_group();  // the events ready now: one group, one fdatasync
   return any;
 }
 
 void Processor::emit(avc::pipeline::Event& e) {
   latency_.add(e.latency_ms);
   e.seq = next_seq_++;  // never reused, even when the append fails (the line may be on disk)
-  const std::uint8_t toll_code = avc::pipeline::apply_toll_scheme(toll_, &e);  // 0: no scheme
-  const std::size_t n = avc::pipeline::format_event_json(e, line_);
-  const std::span<const char> line(line_.data(), n);
-  const Status s = n == 0 ? Status::Overflow : log_.path().empty() ? Status::Ok : log_.append(line);
+  Staged& g = group_[n_group_++];
+  g.toll_code = avc::pipeline::apply_toll_scheme(toll_, &e);  // 0: no scheme
+  g.e = e;
+  g.n = avc::pipeline::format_event_json(e, g.line);
+  g.written = g.n == 0                ? Status::Overflow
+              : log_.path().empty() ? Status::Ok
+                                    : log_.write(std::span<const char>(g.line.data(), g.n));
+  if (mode_.sink != nullptr || n_group_ == group_.size()) commit_group();
+}
+
+void Processor::commit_group() {
+  if (n_group_ == 0) return;
+  const Status synced = log_.path().empty() ? Status::Ok : log_.sync();  // one fdatasync for the group
+  for (std::size_t i = 0; i < n_group_; ++i) report(group_[i], group_[i].written == Status::Ok ? synced : group_[i].written);
+  n_group_ = 0;
+}
+
+/// After the sync that covered the event's line (s: its outcome).
+void Processor::report(const Staged& g, Status s) {
+  const avc::pipeline::Event& e = g.e;
+  const std::uint8_t toll_code = g.toll_code;
   if (s == Status::Ok) {
     sh_.counters.events.fetch_add(1, std::memory_order_relaxed);
     sh_.logged_seq.store(e.seq, std::memory_order_release);  // the uplink may send it now
     // Reported only once on stable storage.
-    if (cfg_.events.echo_stdout) (void)write_all_fd(STDOUT_FILENO, line_.data(), n);
+    if (cfg_.events.echo_stdout) (void)write_all_fd(STDOUT_FILENO, g.line.data(), g.n);
   } else {
     sh_.counters.event_log_errors.fetch_add(1, std::memory_order_relaxed);
     std::fprintf(stderr, "avcd: event %" PRIu64 " NOT written to %s: %s\n", e.id, log_.path().c_str(),

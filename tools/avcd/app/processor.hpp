@@ -5,6 +5,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
+#include <vector>
 
 #include "avc/pipeline/event.hpp"
 #include "avc/pipeline/vehicle_pipeline.hpp"
@@ -47,7 +48,8 @@ class Processor {
         camera_feed_(camera_source),
         pass_(cfg.front_end.capacity.max_speed_samples),
         log_(log),
-        gpio_(gpio) {
+        gpio_(gpio),
+        group_(cfg.front_end.capacity.max_pending_vehicles + 1u) {
     // Validated at start (config.cpp); loaded again here for this thread's own copy.
     if (!cfg.toll.table.empty()) (void)load_toll_table(cfg.toll.table, &toll_);
   }
@@ -66,7 +68,20 @@ class Processor {
   bool emit_ready(bool final_pass);
   void note_discarded(avc::Status why, double q0_s, double q1_s);
   void note_rejected_at_end();
+  /// Group commit (event_log.hpp): emit() writes the event's line, commit_group() syncs every
+  /// line written since the last commit once and only then reports each event (report()).
+  /// emit_ready() commits the events it found ready; with a sink each event is its own group
+  /// (the sink needs the vehicle, valid only until the next event).
+  struct Staged {
+    avc::pipeline::Event e;
+    std::uint8_t toll_code = 0;
+    avc::Status written = avc::Status::Ok;
+    std::size_t n = 0;
+    std::array<char, avc::pipeline::kMaxEventJsonBytes> line{};
+  };
   void emit(avc::pipeline::Event& e);
+  void commit_group();
+  void report(const Staged& g, avc::Status s);
   void update_gpio();
   void publish();
   void finish();
@@ -87,8 +102,9 @@ class Processor {
   std::uint64_t events_ = 0;
   std::uint64_t next_seq_ = 1;  ///< seq of the next event (docs/fleet.md)
   std::uint64_t log_errors_at_start_ = 0;
-  std::array<char, avc::pipeline::kMaxEventJsonBytes> line_{};
   avc::pipeline::TollScheme toll_;  ///< toll.table (not loaded: no toll classes)
+  std::vector<Staged> group_;       ///< sized at start: at most every pending vehicle per group
+  std::size_t n_group_ = 0;
 };
 
 }  // namespace avcd::rt
