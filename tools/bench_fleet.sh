@@ -1,15 +1,19 @@
 #!/usr/bin/env bash
 # Fleet benchmark (docs/fleet.md, "Benchmark"): a real mosquitto broker on 127.0.0.1, avc-collect
-# into SQLite (synchronous=FULL), and the uplink driven by tests/fleet/uplink_feeder (synthetic
-# events through the real event log, one fdatasync per event as avcd does, and the real uplink).
-#   [SYNC=full|normal] tools/bench_fleet.sh [BUILD_DIR] [BACKLOG]   (default full, build/host-release, 100000)
+# into SQLite (synchronous=FULL, one COMMIT per batch of messages read), and the uplink driven by
+# tests/fleet/uplink_feeder (synthetic events through the real event log with group commit: the
+# events due at that moment, at most GROUP, written then one fdatasync; and the real uplink).
+#   [SYNC=full|normal] [GROUP=64] [RATE=0] tools/bench_fleet.sh [BUILD_DIR] [BACKLOG]
+#   (defaults: full, 64, 0, build/host-release, 100000)
+# GROUP=1 is the old one-fdatasync-per-event log; RATE is the offered load of the sustained run
+# in events/s (0: as fast as the log syncs).
 # SYNC is the collector's --sync: full fsyncs each row (survives a power loss of the central host),
 # normal does not (WAL: a row survives a crash of the collector or the broker, not a power loss).
 # BENCH_DIR (default /tmp) holds the event log, the broker's persistence and the database:
 # BENCH_DIR=/dev/shm takes the disk's fsync cost out and leaves the fleet path's own.
 # Prints:
-#  1. sustained end to end: 20,000 events logged as fast as the log syncs, until the last row
-#     is in SQLite (events/s);
+#  1. sustained end to end: 20,000 events offered at RATE (0: as fast as the log syncs), until
+#     the last row is in SQLite (events/s);
 #  2. catch-up: BACKLOG events logged while the broker is down, then the broker started: time
 #     until the uplink has every PUBACK and until the collector has every row;
 #  3. the uplink process's RSS every RSS_EVERY_S (10) s while the broker is down (must stay flat).
@@ -17,6 +21,8 @@ set -euo pipefail
 build=${1:-build/host-release}
 backlog=${2:-100000}
 sync=${SYNC:-full}
+group=${GROUP:-64}
+rate=${RATE:-0}
 bin=$build/bin
 for b in uplink_feeder avc-collect; do
   [ -x "$bin/$b" ] || { echo "bench_fleet: $bin/$b missing (cmake --build $build --target uplink_feeder avc-collect)" >&2; exit 1; }
@@ -83,18 +89,19 @@ echo "bench_fleet: build $build, files in $(df --output=fstype "$tmp" | tail -1)
 n=20000
 c=$(conf steady)
 t0=$(now)
-"$bin/uplink_feeder" --config "$c" --count $n --rate 0 --drain 300 2>"$tmp/steady.err"
+"$bin/uplink_feeder" --config "$c" --count $n --rate "$rate" --group "$group" --drain 300 2>"$tmp/steady.err"
 t1=$(now)
 wait_rows steady $n
 t2=$(now)
-log_s=$(grep -o 'in [0-9.]* s; draining' "$tmp/steady.err" | awk '{print $2}')
-awk -v n=$n -v a="$t0" -v b="$t1" -v c="$t2" -v l="$log_s" 'BEGIN {
-  printf "sustained: %d events: logged (fdatasync each) in %.2f s = %.0f/s; all acknowledged in %.2f s; all in SQLite in %.2f s = %.0f events/s end to end\n", n, l, n / l, b - a, c - a, n / (c - a) }'
+log_s=$(grep -o 'in [0-9.]* s (' "$tmp/steady.err" | awk '{print $2}')
+per_sync=$(grep -o '[0-9.]* events per fdatasync' "$tmp/steady.err" | awk '{print $1}')
+awk -v n=$n -v a="$t0" -v b="$t1" -v c="$t2" -v l="$log_s" -v g="$per_sync" -v r="$rate" -v m="$group" 'BEGIN {
+  printf "sustained: %d events offered at %s/s (0: unpaced), groups of <= %d: logged in %.2f s = %.0f/s (%.1f events per fdatasync); all acknowledged in %.2f s; all in SQLite in %.2f s = %.0f events/s end to end\n", n, r, m, l, n / l, g, b - a, c - a, n / (c - a) }'
 
 # 2. + 3. Backlog with the broker down, RSS sampled, then catch-up.
 broker_stop
 c=$(conf backlog)
-"$bin/uplink_feeder" --config "$c" --count "$backlog" --rate 0 --drain 0 --rss-every "${RSS_EVERY_S:-10}" 2>"$tmp/backlog.err"
+"$bin/uplink_feeder" --config "$c" --count "$backlog" --rate 0 --group "$group" --drain 0 --rss-every "${RSS_EVERY_S:-10}" 2>"$tmp/backlog.err"
 { grep -o 't=[0-9.]* s logged=[0-9]* acked=[0-9]* rss_kib=[0-9]*' "$tmp/backlog.err" || true; } | sed 's/^/broker down: /'
 { grep -o 'done: .*' "$tmp/backlog.err" || true; } | sed 's/^/broker down: /'
 broker_start
@@ -108,3 +115,5 @@ awk -v n="$backlog" -v a="$t0" -v b="$t1" -v c="$t2" 'BEGIN {
 { grep -o 'done: .*' "$tmp/catchup.err" || true; } | sed 's/^/catch-up: /'
 dups=$(sqlite3 "$db" "SELECT COUNT(*) - COUNT(DISTINCT lane || '/' || seq) FROM events;")
 echo "collector: $(sqlite3 "$db" 'SELECT COUNT(*) FROM events;') rows, $dups duplicate (site, lane, seq)"
+kill -TERM "$collector_pid"; wait "$collector_pid" 2>/dev/null || true; collector_pid=""
+{ grep -o 'stopped: .*' "$tmp/collect.err" || true; } | sed 's/^/collector: /'

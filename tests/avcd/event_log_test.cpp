@@ -29,91 +29,11 @@
 #include "avc/pipeline/event.hpp"
 #include "support/alloc_counter.hpp"
 
+#include "event_log_support.hpp"
+
 namespace {
 
-namespace fs = std::filesystem;
-using avcd::EventLog;
-
-std::vector<fs::path>& made_dirs() {
-  static std::vector<fs::path> dirs;
-  return dirs;
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::path(::testing::TempDir()) / ("avcd_event_log_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  made_dirs().push_back(d);
-  return d;
-}
-
-/// Removes the test directories after the last test (AVCD_TEST_KEEP=1 keeps them).
-class CleanUp : public ::testing::Environment {
- public:
-  void TearDown() override {
-    if (std::getenv("AVCD_TEST_KEEP")) return;
-    for (const auto& d : made_dirs()) fs::remove_all(d);
-  }
-};
-const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
-
-std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void write_all(const fs::path& p, const std::string& s) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out << s;
-}
-
-std::string event_line(std::uint64_t id) {
-  avc::pipeline::Event e;
-  e.id = id;
-  e.class_id = 7;  // fixed: equal line lengths for ids of equal digit count
-  e.confidence = 0.5f;
-  e.head = "svm";
-  e.model_id = "test-model";
-  e.speed_source = "camera";
-  e.speed_mps = 10.f;
-  e.t_start_s = static_cast<double>(id);
-  e.t_end_s = static_cast<double>(id) + 1.0;
-  char buf[avc::pipeline::kMaxEventJsonBytes];
-  const std::size_t n = avc::pipeline::format_event_json(e, buf);
-  return std::string(buf, n);
-}
-
-/// Parses every line of a JSON Lines file. @return the ids; sets *torn if the file does not end
-/// in '\n' (the fragment is not parsed), *bad for complete lines that are not JSON objects.
-std::vector<std::uint64_t> read_ids(const fs::path& p, bool* torn, int* bad) {
-  std::vector<std::uint64_t> ids;
-  const std::string s = read_all(p);
-  *torn = !s.empty() && s.back() != '\n';
-  std::size_t start = 0;
-  while (start < s.size()) {
-    const auto nl = s.find('\n', start);
-    if (nl == std::string::npos) break;  // torn fragment
-    const std::string line = s.substr(start, nl - start);
-    start = nl + 1;
-    const auto j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (!j.is_object() || !j.contains("id")) {
-      ++*bad;
-      continue;
-    }
-    ids.push_back(j["id"].get<std::uint64_t>());
-  }
-  return ids;
-}
-
-EventLog::Options options(const fs::path& p, std::uint64_t rotate = 1ull << 30, int keep = 5) {
-  EventLog::Options o;
-  o.path = p.string();
-  o.rotate_bytes = rotate;
-  o.keep = keep;
-  return o;
-}
+using namespace event_log_test;
 
 TEST(EventLog, AppendsCompleteLinesAndReopensAppending) {
   const fs::path dir = fresh_dir("append");
@@ -265,44 +185,14 @@ TEST(EventLog, KillNineAtRandomPointsLosesNothingReported) {
     // inside a line often (a real torn write) and the repair path is exercised.
     o.test_split_pause_us = (it % 2 == 1) ? 400 : 0;
     const std::uint64_t first_id = 1000000ull * static_cast<std::uint64_t>(it + 1);
-    int fds[2];
-    ASSERT_EQ(::pipe(fds), 0);
-    const pid_t pid = ::fork();
-    ASSERT_GE(pid, 0);
-    if (pid == 0) {
-      ::close(fds[0]);
-      writer_child(o, first_id, fds[1]);
-    }
-    ::close(fds[1]);
-    // The kill point: after a random number of reported events (so the writer has really run,
-    // whatever the disk's sync latency), plus a random delay (so it lands anywhere in the cycle).
+    // The kill point: after a random number of reported events, plus a random delay.
     const int want_reports = min_reports(rng);
     const int wait_us = delay_us(rng);
-    std::string reports;
-    char buf[4096];
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-    while (std::count(reports.begin(), reports.end(), '\n') < want_reports &&
-           std::chrono::steady_clock::now() < give_up) {
-      pollfd pfd{fds[0], POLLIN, 0};
-      if (::poll(&pfd, 1, 100) > 0) {
-        const ssize_t got = ::read(fds[0], buf, sizeof buf);
-        if (got <= 0) break;
-        reports.append(buf, static_cast<std::size_t>(got));
-      }
-    }
-    ::usleep(static_cast<useconds_t>(wait_us));
-    ::kill(pid, SIGKILL);
     int status = 0;
-    ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+    const std::set<std::uint64_t> this_run =
+        kill_writer([&](int fd) { writer_child(o, first_id, fd); }, want_reports, wait_us, &status);
     ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL)
         << "writer exited by itself (status " << status << ") at iteration " << it;
-    // Everything the writer reported before it died is still in the pipe.
-    ssize_t n;
-    while ((n = ::read(fds[0], buf, sizeof buf)) > 0) reports.append(buf, static_cast<std::size_t>(n));
-    ::close(fds[0]);
-    std::set<std::uint64_t> this_run;
-    std::istringstream rs(reports);
-    for (std::uint64_t id; rs >> id;) this_run.insert(id);
 
     // Invariant right after the kill, before any repair: every reported id is in the files, and
     // every complete line is valid JSON (only the very last line of the newest file may be torn).

@@ -16,7 +16,7 @@ avc_add_test(avcd_config_test
 
 # Event log (durability, kill -9), sd_notify, stop signals, status line.
 avc_add_test(avcd_event_log_test
-  SOURCES avcd/event_log_test.cpp avcd/daemon_test.cpp
+  SOURCES avcd/event_log_test.cpp avcd/event_log_group_test.cpp avcd/daemon_test.cpp
   DEPS avcd_app_base avc::pipeline
   TIMEOUT 300)
 

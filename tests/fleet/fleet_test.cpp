@@ -312,3 +312,58 @@ TEST(FleetReplay, AvcdReplayEventsReachTheCollector) {
             2);
   EXPECT_NE(read_file(err).find("uplink.enabled needs the event log"), std::string::npos) << read_file(err);
 }
+
+// The whole avcd killed mid-stream (issue 13): `avcd replay --realtime` of a simulated session
+// (eight cars at their recorded pace) with [uplink], SIGKILLed the moment its second event is
+// reported (synced and printed: the uplink has most likely not had its PUBACK yet, and the
+// offset file, written at most every 0.1 s, is behind), then restarted on the same session as
+// fast as possible to its end. Every logged event of both runs is exactly once in SQLite, and
+// the restart's seqs continue after the killed run's (1..N without gaps or repeats).
+TEST(FleetAvcdKill, AvcdKilledMidStreamAndRestarted) {
+  Dir d("avcd_kill");
+  const fs::path session = d.path / "session";
+  ASSERT_EQ(avcd_test::run({kBin + "/avc-sim", "session", "--vehicles", "8", "--out", session.string(), "--no-frames",
+                            "--no-pedestrians", "--seed", "13", "--lead-in-s", "1", "--motion", "constant",
+                            "--min-speed-kmh", "40", "--max-speed-kmh", "60", "--classes", "sedan,hatchback,van,suv",
+                            "--quiet"},
+                           d.path / "sim.err"),
+            0)
+      << read_file(d.path / "sim.err");
+  avcd_test::write_bytes(d.path / "model.avcm", avcd_test::synthetic_model_blob(7, [](avc::model::ModelData&) {}));
+  Fleet f(d);
+  ASSERT_TRUE(f.started);
+  std::string conf = fleet_config(d.path, f.broker.url(), "9") + "\n[gpio]\nbackend = none\n";
+  conf.replace(conf.find("echo_stdout = false"), 19, "echo_stdout = true");
+  write_file(d.path / "avcd.conf", conf);
+  auto avcd_argv = [&](bool realtime) {
+    std::vector<std::string> a = {kBin + "/avcd", "replay", session.string(), "--model", (d.path / "model.avcm").string(),
+                                  "--speed", "truth", "--config", (d.path / "avcd.conf").string(), "--events",
+                                  (d.path / "events.jsonl").string()};
+    if (realtime) a.push_back("--realtime");
+    return a;
+  };
+  std::size_t reported = 0;
+  {
+    Child avcd(avcd_argv(true), d.path / "avcd1.err");
+    ASSERT_TRUE(avcd.started());
+    ASSERT_TRUE(avcd.wait_lines(2, 60000)) << read_file(d.path / "avcd1.err");
+    avcd.signal(SIGKILL);
+    const int st = avcd.finish(10000);
+    ASSERT_TRUE(WIFSIGNALED(st) && WTERMSIG(st) == SIGKILL) << "avcd ended by itself: the kill was not mid-stream";
+    reported = avcd_test::lines_of(avcd.out()).size();
+  }
+  const auto before = log_seqs(d.path / "events.jsonl", 5);
+  ASSERT_GE(before.size(), reported) << "an event avcd reported is not in its log";
+  std::printf("avcd killed: %zu events reported, %zu logged (last seq %llu), offset file '%s'\n", reported,
+              before.size(), static_cast<unsigned long long>(before.back()),
+              read_file(d.path / "uplink.offset").c_str());
+  const fs::path err2 = d.path / "avcd2.err";
+  std::string out2;
+  ASSERT_EQ(avcd_test::run(avcd_argv(false), err2, &out2), 0) << read_file(err2);
+  EXPECT_NE(read_file(err2).find("uplink=up uplink_lag=0 (final)"), std::string::npos) << read_file(err2);
+  const auto logged = log_seqs(d.path / "events.jsonl", 5);
+  ASSERT_GT(logged.size(), before.size() + 1) << "the restarted avcd logged the session's events";
+  EXPECT_EQ(logged.front(), 1u);
+  EXPECT_EQ(logged.back(), logged.size()) << "seq continues after the killed run's last logged one: 1..N";
+  expect_exactly_once(d.path, d.path / "fleet.db", "9", 5);
+}

@@ -25,6 +25,7 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET avc-collect AND TARGET avc-sim)
   add_test(NAME fleet_restart_test COMMAND fleet_test --gtest_filter=FleetRestart.*)
   add_test(NAME fleet_bad_input_test COMMAND fleet_test --gtest_filter=FleetBadInput.*)
   add_test(NAME fleet_replay_test COMMAND fleet_test --gtest_filter=FleetReplay.*)
-  set_tests_properties(fleet_outage_test fleet_restart_test fleet_bad_input_test fleet_replay_test PROPERTIES
+  add_test(NAME fleet_avcd_kill_test COMMAND fleet_test --gtest_filter=FleetAvcdKill.*)
+  set_tests_properties(fleet_outage_test fleet_restart_test fleet_bad_input_test fleet_replay_test fleet_avcd_kill_test PROPERTIES
     TIMEOUT 300 LABELS "fleet;e2e" SKIP_RETURN_CODE 77)
 endif()
