@@ -16,7 +16,10 @@
 #     the last row is in SQLite (events/s);
 #  2. catch-up: BACKLOG events logged while the broker is down, then the broker started: time
 #     until the uplink has every PUBACK and until the collector has every row;
-#  3. the uplink process's RSS every RSS_EVERY_S (10) s while the broker is down (must stay flat).
+#  3. the uplink process's RSS every RSS_EVERY_S (10) s while the broker is down (must stay flat);
+#     then, if the build has avcd and avc-sim, the real avcd: `avcd replay --realtime` of a
+#     simulated session (AVCD_VEHICLES cars, default 12) on that lane, the broker still down and
+#     the backlog behind it, its RSS sampled every 2 s (must stay flat too).
 set -euo pipefail
 build=${1:-build/host-release}
 backlog=${2:-100000}
@@ -29,8 +32,9 @@ for b in uplink_feeder avc-collect; do
 done
 command -v sqlite3 >/dev/null || { echo "bench_fleet: needs the sqlite3 command" >&2; exit 1; }
 tmp=$(mktemp -d "${BENCH_DIR:-/tmp}/bench_fleet.XXXXXX")
-broker_pid="" collector_pid=""
+broker_pid="" collector_pid="" avcd_pid=""
 cleanup() {
+  [ -n "$avcd_pid" ] && kill "$avcd_pid" 2>/dev/null || true
   [ -n "$collector_pid" ] && kill "$collector_pid" 2>/dev/null || true
   [ -n "$broker_pid" ] && kill "$broker_pid" 2>/dev/null || true
   wait 2>/dev/null || true
@@ -104,6 +108,24 @@ c=$(conf backlog)
 "$bin/uplink_feeder" --config "$c" --count "$backlog" --rate 0 --group "$group" --drain 0 --rss-every "${RSS_EVERY_S:-10}" 2>"$tmp/backlog.err"
 { grep -o 't=[0-9.]* s logged=[0-9]* acked=[0-9]* rss_kib=[0-9]*' "$tmp/backlog.err" || true; } | sed 's/^/broker down: /'
 { grep -o 'done: .*' "$tmp/backlog.err" || true; } | sed 's/^/broker down: /'
+if [ -x "$bin/avcd" ] && [ -x "$bin/avc-sim" ]; then
+  "$bin/avc-sim" session --vehicles "${AVCD_VEHICLES:-12}" --out "$tmp/session" --no-frames --no-pedestrians --seed 13 \
+    --lead-in-s 1 --motion constant --min-speed-kmh 40 --max-speed-kmh 60 --classes sedan,hatchback,van,suv --quiet
+  printf '\n[gpio]\nbackend = none\n' >>"$c"
+  "$bin/avcd" replay "$tmp/session" --model "$(dirname "$0")/../models/default.avcm" --speed truth --config "$c" \
+    --events "$tmp/backlog/events.jsonl" --realtime --quiet 2>"$tmp/avcd.err" & avcd_pid=$!
+  t0=$(now)
+  while kill -0 "$avcd_pid" 2>/dev/null; do
+    rss=$(awk '/^VmRSS:/ {print $2}' "/proc/$avcd_pid/status" 2>/dev/null || true)
+    last=$(tail -c 4096 "$tmp/backlog/events.jsonl" | grep -o '"seq":[0-9]*' | tail -1 | cut -d: -f2)
+    [ -n "$rss" ] && echo "avcd, broker down: t=$(awk -v a="$t0" -v b="$(now)" 'BEGIN {printf "%.0f", b - a}') s last logged seq=${last:-0} rss_kib=$rss"
+    sleep 2
+  done
+  wait "$avcd_pid" || echo "avcd replay failed: $(tail -3 "$tmp/avcd.err")"
+  { grep -o 'uplink: connecting.*' "$tmp/avcd.err" | head -1 || true; } | sed 's/^/avcd: /'
+  { grep -o 'events=.*(final)' "$tmp/avcd.err" | tail -1 || true; } | sed 's/^/avcd: /'
+fi
+backlog=$(cat "$tmp"/backlog/events.jsonl* | wc -l)  # the feeder's and avcd's events
 broker_start
 t0=$(now)
 "$bin/uplink_feeder" --config "$c" --count 0 --drain 3600 2>"$tmp/catchup.err"

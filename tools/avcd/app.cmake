@@ -7,6 +7,7 @@ find_package(Threads REQUIRED)
 # sd_notify.
 add_library(avcd_app_base STATIC
   ${_avcd_app_dir}/event_log.cpp
+  ${_avcd_app_dir}/log_line.cpp
   ${_avcd_app_dir}/counters.cpp
   ${_avcd_app_dir}/daemon.cpp)
 target_include_directories(avcd_app_base PUBLIC ${_avcd_app_dir})

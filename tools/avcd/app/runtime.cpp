@@ -3,7 +3,6 @@
 // (supervisor.cpp) until the end; then the final status.
 #include "runtime.hpp"
 
-#include <cstdarg>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -22,18 +21,6 @@
 #endif
 
 namespace avcd {
-namespace rt {
-
-void log_line(const char* fmt, ...) {
-  char buf[1024];
-  va_list ap;
-  va_start(ap, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  std::fprintf(stderr, "avcd: %s\n", buf);
-}
-
-}  // namespace rt
 
 int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks* hooks, RunResult* result) {
   using avc::hal::monotonic_ns;

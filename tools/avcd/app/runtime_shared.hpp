@@ -10,6 +10,7 @@
 #include "avc/speed/camera_speed_source.hpp"
 #include "counters.hpp"
 #include "hal/clock.hpp"
+#include "log_line.hpp"
 #include "runtime.hpp"
 #include "spsc_queue.hpp"
 
@@ -60,8 +61,7 @@ struct Shared {
   std::atomic<std::uint64_t> logged_seq{0};  ///< processing -> uplink: the last seq synced to the log
 };
 
-/// One line on stderr, "avcd: " first.
-void log_line(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
+// log_line (one line on stderr, "avcd: " first): log_line.hpp.
 
 /// Waits for a free slot (backpressure) or gives up at once (drop-newest, counted by the queue).
 template <class T>

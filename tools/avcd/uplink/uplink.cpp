@@ -1,5 +1,7 @@
 #include "uplink.hpp"
 
+#include "log_line.hpp"
+
 #include <mosquitto.h>
 #include <unistd.h>
 
@@ -8,7 +10,6 @@
 #include <cerrno>
 #include <chrono>
 #include <cinttypes>
-#include <cstdarg>
 #include <cstdio>
 #include <cstring>
 #include <ctime>
@@ -34,16 +35,6 @@ double utc_now_s() {
   timespec ts{};
   ::clock_gettime(CLOCK_REALTIME, &ts);
   return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
-}
-
-void log_msg(const char* fmt, ...) __attribute__((format(printf, 1, 2)));
-void log_msg(const char* fmt, ...) {
-  char buf[768];
-  va_list ap;
-  va_start(ap, fmt);
-  std::vsnprintf(buf, sizeof buf, fmt, ap);
-  va_end(ap);
-  std::fprintf(stderr, "avcd: uplink: %s\n", buf);
 }
 
 }  // namespace
@@ -121,7 +112,7 @@ std::string Uplink::start() {
   std::call_once(init, [] { mosquitto_lib_init(); });
   im.started = Clock::now();
   s_.counters->uplink_state.store(2);
-  log_msg("%s as %s, publishing %s from seq %" PRIu64 " (offset %s)", c.url.c_str(), im.client_id.c_str(),
+  log_tagged("uplink", "%s as %s, publishing %s from seq %" PRIu64 " (offset %s)", c.url.c_str(), im.client_id.c_str(),
           im.topic_events.c_str(), off + 1, c.offset_file.c_str());
   im.thread = std::thread([this] { run(); });
   return "";
@@ -219,7 +210,7 @@ class Runner {
 void Runner::report(const std::string& why) {
   // A new reason is logged at once; the same one again at most once a minute.
   if (why != im_.last_error || since_s(im_.last_error_at) > 60.0) {
-    log_msg("%s; retrying in %.1f s (events stay in the log)", why.c_str(), im_.backoff_s);
+    log_tagged("uplink", "%s; retrying in %.1f s (events stay in the log)", why.c_str(), im_.backoff_s);
     im_.last_error = why;
     im_.last_error_at = Clock::now();
   }
@@ -229,7 +220,7 @@ void Runner::persist(bool force) {
   if (im_.acked == im_.persisted) return;
   if (!force && since_s(im_.last_persist) < kPersistEveryS) return;
   if (std::string why = write_offset(c_.offset_file, im_.acked); !why.empty())
-    log_msg("%s", why.c_str());
+    log_tagged("uplink", "%s", why.c_str());
   else
     im_.persisted = im_.acked;
   im_.last_persist = Clock::now();
@@ -298,7 +289,7 @@ void Runner::pump() {
     st_.published.fetch_add(1, std::memory_order_relaxed);
   }
   if (cur_.lost() > im_.lost_reported) {
-    log_msg("%" PRIu64 " events were rotated out of the event log before the broker had them (raise events.keep)",
+    log_tagged("uplink", "%" PRIu64 " events were rotated out of the event log before the broker had them (raise events.keep)",
             cur_.lost() - im_.lost_reported);
     im_.lost_reported = cur_.lost();
   }
@@ -359,7 +350,7 @@ void Runner::finish() {
   im_.m = nullptr;
   st_.acked.store(im_.acked);
   persist(true);  // uplink_state keeps its last value for the final status line
-  log_msg("stopped: acknowledged up to seq %" PRIu64 ", %" PRIu64 " logged", im_.acked,
+  log_tagged("uplink", "stopped: acknowledged up to seq %" PRIu64 ", %" PRIu64 " logged", im_.acked,
           s_.logged_seq->load(std::memory_order_acquire));
 }
 
@@ -387,7 +378,7 @@ void on_connect(mosquitto*, void* obj, int rc) {
   im.last_status = {};  // publish the status at once
   im.mosq_log[0] = '\0';
   im.last_error.clear();
-  log_msg("connected to %s:%d, sending after seq %" PRIu64, im.url.host.c_str(), im.url.port, im.acked);
+  log_tagged("uplink", "connected to %s:%d, sending after seq %" PRIu64, im.url.host.c_str(), im.url.port, im.acked);
 }
 
 void on_disconnect(mosquitto*, void* obj, int) { impl_of(obj)->connected = false; }
