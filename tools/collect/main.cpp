@@ -138,9 +138,8 @@ void commit_batch(Collector& c) {
 /// queued PUBACKs before we committed): wait up to timeout_ms for the socket; read every
 /// message available (on_message inserts each into the open transaction; libmosquitto queues
 /// its PUBACK, threaded mode, and writes nothing); COMMIT them in one transaction; only then
-/// write the queued packets (the PUBACKs), and keepalive. How many messages a batch holds is
-/// bounded by the broker's in-flight window for this client (mosquitto: max_inflight_messages,
-/// default 20, for an MQTT 3.1.1 client): the broker sends no more until we acknowledge.
+/// write the queued packets (the PUBACKs), and keepalive. A batch holds what the broker sent
+/// unacknowledged within 50 ms (docs/fleet.md "Collector": 15 to 308 messages measured).
 /// @return MOSQ_ERR_SUCCESS or the connection's error.
 int loop_once(mosquitto* m, Collector& c, int timeout_ms) {
   const int sock = mosquitto_socket(m);
