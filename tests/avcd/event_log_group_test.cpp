@@ -153,9 +153,11 @@ TEST(EventLogGroup, AWriteFailingMidGroupFailsTheWholeGroup) {
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
-    // Room for 1.5 lines: the second write of the group fails (EFBIG), the first succeeded.
+    // Room for 1.5 lines: the second write of the group fails (EFBIG), the first succeeded;
+    // then the limit is lifted and the third goes to the reopened file: the group still fails.
     ::signal(SIGXFSZ, SIG_IGN);
-    const rlimit lim{line_bytes * 3 / 2, line_bytes * 3 / 2};
+    const rlimit lim{line_bytes * 3 / 2, RLIM_INFINITY};
+    const rlimit unlimited{RLIM_INFINITY, RLIM_INFINITY};
     EventLog log;
     if (log.open(options(p)) != avc::Status::Ok) _exit(10);
     if (::setrlimit(RLIMIT_FSIZE, &lim) != 0) _exit(11);
@@ -163,7 +165,8 @@ TEST(EventLogGroup, AWriteFailingMidGroupFailsTheWholeGroup) {
     if (log.write(event_line(2)) != avc::Status::IoError) _exit(13);
     if (std::string(log.last_error()).find(std::strerror(EFBIG)) == std::string::npos) _exit(14);
     if (std::string(log.last_error()).find(p.string()) == std::string::npos) _exit(15);
-    if (log.sync() != avc::Status::IoError) _exit(16);  // line 1 was written, but its group failed
+    if (::setrlimit(RLIMIT_FSIZE, &unlimited) != 0 || log.write(event_line(3)) != avc::Status::Ok) _exit(18);
+    if (log.sync() != avc::Status::IoError) _exit(16);  // lines 1 and 3 were written, but their group failed
     if (log.lines_written() != 0) _exit(17);
     _exit(0);
   }
@@ -171,10 +174,11 @@ TEST(EventLogGroup, AWriteFailingMidGroupFailsTheWholeGroup) {
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status));
   EXPECT_EQ(WEXITSTATUS(status), 0) << "10 open, 11 setrlimit, 12 first write, 13 second write not refused, "
-                                       "14/15 error without errno/path, 16 sync not failed, 17 counted as durable";
+                                       "14/15 error without errno/path, 16 sync not failed, 17 counted as durable, "
+                                       "18 the third write";
   bool torn = false;
   int bad = 0;
-  EXPECT_EQ(read_ids(p, &torn, &bad), (std::vector<std::uint64_t>{1})) << "the torn second line was repaired";
+  EXPECT_EQ(read_ids(p, &torn, &bad), (std::vector<std::uint64_t>{1, 3})) << "the torn second line was repaired";
   EXPECT_FALSE(torn);
 }
 
