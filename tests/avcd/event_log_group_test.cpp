@@ -112,8 +112,9 @@ TEST(EventLogGroup, KillNineMidGroupLosesAndReordersNothingReported) {
   EXPECT_TRUE(std::adjacent_find(ids.begin(), ids.end(), std::greater_equal<>()) == ids.end());
   const std::set<std::uint64_t> final_ids(ids.begin(), ids.end());
   for (std::uint64_t id : reported) EXPECT_TRUE(final_ids.count(id)) << id;
-  std::printf("group kill -9: %d kills, %zu events reported, %zu in the log, %d written but unreported, %d torn tails\n",
-              kIterations, reported.size(), final_ids.size(), unreported_total, torn_seen);
+  std::printf(
+      "group kill -9: %d kills, %zu events reported, %zu in the log, %d written but unreported, %d torn tails\n",
+      kIterations, reported.size(), final_ids.size(), unreported_total, torn_seen);
   EXPECT_GT(reported.size(), 200u) << "the writers barely ran: the test proves little";
   EXPECT_GT(unreported_total, 0) << "no kill landed between a group's writes and its sync: that window was not tested";
 }

@@ -11,11 +11,11 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
-#include <set>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -128,7 +128,8 @@ std::set<std::uint64_t> kill_writer(Writer child, int want_reports, int delay_us
   std::string reports;
   char buf[4096];
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(10);
-  while (std::count(reports.begin(), reports.end(), '\n') < want_reports && std::chrono::steady_clock::now() < give_up) {
+  while (std::count(reports.begin(), reports.end(), '\n') < want_reports &&
+         std::chrono::steady_clock::now() < give_up) {
     pollfd pfd{fds[0], POLLIN, 0};
     if (::poll(&pfd, 1, 100) > 0) {
       const ssize_t got = ::read(fds[0], buf, sizeof buf);

@@ -322,9 +322,16 @@ TEST(FleetReplay, AvcdReplayEventsReachTheCollector) {
 TEST(FleetAvcdKill, AvcdKilledMidStreamAndRestarted) {
   Dir d("avcd_kill");
   const fs::path session = d.path / "session";
-  ASSERT_EQ(avcd_test::run({kBin + "/avc-sim", "session", "--vehicles", "8", "--out", session.string(), "--no-frames",
-                            "--no-pedestrians", "--seed", "13", "--lead-in-s", "1", "--motion", "constant",
-                            "--min-speed-kmh", "40", "--max-speed-kmh", "60", "--classes", "sedan,hatchback,van,suv",
+  ASSERT_EQ(avcd_test::run({kBin + "/avc-sim", "session",
+                            "--vehicles",      "8",
+                            "--out",           session.string(),
+                            "--no-frames",     "--no-pedestrians",
+                            "--seed",          "13",
+                            "--lead-in-s",     "1",
+                            "--motion",        "constant",
+                            "--min-speed-kmh", "40",
+                            "--max-speed-kmh", "60",
+                            "--classes",       "sedan,hatchback,van,suv",
                             "--quiet"},
                            d.path / "sim.err"),
             0)
@@ -336,8 +343,16 @@ TEST(FleetAvcdKill, AvcdKilledMidStreamAndRestarted) {
   conf.replace(conf.find("echo_stdout = false"), 19, "echo_stdout = true");
   write_file(d.path / "avcd.conf", conf);
   auto avcd_argv = [&](bool realtime) {
-    std::vector<std::string> a = {kBin + "/avcd", "replay", session.string(), "--model", (d.path / "model.avcm").string(),
-                                  "--speed", "truth", "--config", (d.path / "avcd.conf").string(), "--events",
+    std::vector<std::string> a = {kBin + "/avcd",
+                                  "replay",
+                                  session.string(),
+                                  "--model",
+                                  (d.path / "model.avcm").string(),
+                                  "--speed",
+                                  "truth",
+                                  "--config",
+                                  (d.path / "avcd.conf").string(),
+                                  "--events",
                                   (d.path / "events.jsonl").string()};
     if (realtime) a.push_back("--realtime");
     return a;

@@ -131,7 +131,8 @@ int main(int argc, char** argv) {
     }
   }
   const double log_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::fprintf(stderr, "feeder: logged up to seq %" PRIu64 " in %.2f s (%" PRIu64 " groups, %.1f events per fdatasync, %" PRIu64
+  std::fprintf(stderr,
+               "feeder: logged up to seq %" PRIu64 " in %.2f s (%" PRIu64 " groups, %.1f events per fdatasync, %" PRIu64
                " failed); draining\n",
                logged.load(), log_s, groups, groups ? static_cast<double>(count) / static_cast<double>(groups) : 0.0,
                failed);

@@ -12,8 +12,8 @@
 #include <signal.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -67,7 +67,8 @@ struct Collector {
   // Not stored: stop before any PUBACK of the batch goes out, so that the broker keeps the
   // messages for the next run (the persistent session redelivers them).
   ++c.db_errors;
-  std::fprintf(stderr, "avc-collect: database: %s; stopping (the broker keeps the events)\n", c.store.last_error().c_str());
+  std::fprintf(stderr, "avc-collect: database: %s; stopping (the broker keeps the events)\n",
+               c.store.last_error().c_str());
   std::fflush(stderr);
   std::_Exit(1);
 }
@@ -252,7 +253,8 @@ int run_main(const RunOptions& o) {
   }
   mosquitto_destroy(m);
   mosquitto_lib_cleanup();
-  std::fprintf(stderr, "avc-collect: stopped: stored=%llu duplicates=%llu bad=%llu commits=%llu (%.1f messages per commit)\n",
+  std::fprintf(stderr,
+               "avc-collect: stopped: stored=%llu duplicates=%llu bad=%llu commits=%llu (%.1f messages per commit)\n",
                static_cast<unsigned long long>(c.stored), static_cast<unsigned long long>(c.duplicates),
                static_cast<unsigned long long>(c.bad), static_cast<unsigned long long>(c.commits),
                c.commits ? static_cast<double>(c.committed_messages) / static_cast<double>(c.commits) : 0.0);

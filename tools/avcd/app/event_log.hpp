@@ -99,8 +99,8 @@ class EventLog {
   std::uint64_t lines_ = 0;
   std::uint64_t rotations_ = 0;
   std::uint64_t errors_ = 0;
-  std::uint64_t unsynced_ = 0;    ///< lines of the current group (written, not synced)
-  bool group_failed_ = false;     ///< a write or rotation of the current group failed
+  std::uint64_t unsynced_ = 0;  ///< lines of the current group (written, not synced)
+  bool group_failed_ = false;   ///< a write or rotation of the current group failed
   int test_sync_errno_ = 0;
   char error_[512] = {};
 };

@@ -128,7 +128,7 @@ void Processor::emit(avc::pipeline::Event& e) {
   g.toll_code = avc::pipeline::apply_toll_scheme(toll_, &e);  // 0: no scheme
   g.e = e;
   g.n = avc::pipeline::format_event_json(e, g.line);
-  g.written = g.n == 0                ? Status::Overflow
+  g.written = g.n == 0              ? Status::Overflow
               : log_.path().empty() ? Status::Ok
                                     : log_.write(std::span<const char>(g.line.data(), g.n));
   if (mode_.sink != nullptr || n_group_ == group_.size()) commit_group();
@@ -137,7 +137,8 @@ void Processor::emit(avc::pipeline::Event& e) {
 void Processor::commit_group() {
   if (n_group_ == 0) return;
   const Status synced = log_.path().empty() ? Status::Ok : log_.sync();  // one fdatasync for the group
-  for (std::size_t i = 0; i < n_group_; ++i) report(group_[i], group_[i].written == Status::Ok ? synced : group_[i].written);
+  for (std::size_t i = 0; i < n_group_; ++i)
+    report(group_[i], group_[i].written == Status::Ok ? synced : group_[i].written);
   n_group_ = 0;
 }
 

@@ -113,7 +113,7 @@ std::string Uplink::start() {
   im.started = Clock::now();
   s_.counters->uplink_state.store(2);
   log_tagged("uplink", "%s as %s, publishing %s from seq %" PRIu64 " (offset %s)", c.url.c_str(), im.client_id.c_str(),
-          im.topic_events.c_str(), off + 1, c.offset_file.c_str());
+             im.topic_events.c_str(), off + 1, c.offset_file.c_str());
   im.thread = std::thread([this] { run(); });
   return "";
 }
@@ -289,8 +289,9 @@ void Runner::pump() {
     st_.published.fetch_add(1, std::memory_order_relaxed);
   }
   if (cur_.lost() > im_.lost_reported) {
-    log_tagged("uplink", "%" PRIu64 " events were rotated out of the event log before the broker had them (raise events.keep)",
-            cur_.lost() - im_.lost_reported);
+    log_tagged("uplink",
+               "%" PRIu64 " events were rotated out of the event log before the broker had them (raise events.keep)",
+               cur_.lost() - im_.lost_reported);
     im_.lost_reported = cur_.lost();
   }
 }
@@ -351,7 +352,7 @@ void Runner::finish() {
   st_.acked.store(im_.acked);
   persist(true);  // uplink_state keeps its last value for the final status line
   log_tagged("uplink", "stopped: acknowledged up to seq %" PRIu64 ", %" PRIu64 " logged", im_.acked,
-          s_.logged_seq->load(std::memory_order_acquire));
+             s_.logged_seq->load(std::memory_order_acquire));
 }
 
 }  // namespace
