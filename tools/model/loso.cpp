@@ -39,6 +39,8 @@ const char* kLosoUsage =
     "  --restarts R              k-means restarts per model (default 1)\n"
     "  --c-grid a,b,...          C values for the one CV choice (default the build's grid)\n"
     "  --block-weights W|auto    as avc-model build (default 1:1:1)\n"
+    "  --geometry G              silhouette|derived|measurements: geometry layout (default\n"
+    "                            silhouette, as avc-model build on front-end clouds)\n"
     "  --base-subtypes           group subtypes by their base name: drop the equipment / body\n"
     "                            suffixes (_3door _5door _softtop _canopy _rollbar _rack _passenger\n"
     "                            _cargo _highroof _lowroof _bonneted), so that a held-out subtype's\n"
@@ -103,6 +105,15 @@ int parse_args(int argc, char** argv, LosoArgs* a) {
       } else if (f == "--block-weights") {
         if (!parse_weights(v, &a->build.block_weights))
           return std::fprintf(stderr, "avc-model loso: --block-weights T:V:G[,...]|auto\n"), 2;
+      } else if (f == "--geometry") {
+        if (v == "silhouette")
+          a->build.geom_layout = model::GeomLayout::Silhouette;
+        else if (v == "derived")
+          a->build.geom_layout = model::GeomLayout::FrontEndDerived;
+        else if (v == "measurements")
+          a->build.geom_layout = model::GeomLayout::FrontEndMeasurements;
+        else
+          return std::fprintf(stderr, "avc-model loso: --geometry silhouette|derived|measurements\n"), 2;
       } else {
         return std::fprintf(stderr, "avc-model loso: unknown option %s\n%s", f.c_str(), kLosoUsage), 2;
       }
