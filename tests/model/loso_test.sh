@@ -4,7 +4,8 @@
 #   index.json's count of that subtype, trained on every other vehicle (train_n + n = total),
 #   recalls in [0, 1], the markdown table written; transfer (--test): one row per subtype of the
 #   test set, every test vehicle counted once; --base-subtypes: rows are the base subtypes with
-#   their variants' counts; a missing dataset: exit 1 naming it.
+#   their variants' counts; --geometry measurements is recorded in the JSON (default silhouette),
+#   an unknown layout is refused naming it; a missing dataset: exit 1 naming it.
 #   tests/model/loso_test.sh BIN_DIR
 set -euo pipefail
 bin=$1
@@ -55,6 +56,12 @@ for r in rows:
     assert r["n"] == count[(r["class"], r["subtype"])], r
 print(f"loso_test: --base-subtypes: {len(rows)} base subtypes held out")
 PY
+"$bin/avc-model" loso --data "$tmp/data" "${opts[@]}" --test "$tmp/data" --test-cache "$tmp/cache" --geometry measurements \
+  --json "$tmp/meas.json" > /dev/null 2> "$tmp/meas.err" || { cat "$tmp/meas.err"; fail "loso --geometry measurements"; }
+/usr/bin/python3 -c 'import json, sys; g = [json.load(open(f))["geometry"] for f in sys.argv[1:]]; assert g == ["measurements", "silhouette"], g' \
+  "$tmp/meas.json" "$tmp/transfer.json" || fail "the geometry layout is not recorded"
+if "$bin/avc-model" loso --data "$tmp/data" --geometry cloudy > /dev/null 2> "$tmp/geom.err"; then fail "--geometry cloudy was accepted"; fi
+grep -q -- "--geometry silhouette|derived|measurements" "$tmp/geom.err" || { cat "$tmp/geom.err"; fail "no --geometry error"; }
 if "$bin/avc-model" loso --data "$tmp/missing" > /dev/null 2> "$tmp/missing.err"; then fail "a missing dataset was accepted"; fi
 grep -q "$tmp/missing" "$tmp/missing.err" || { cat "$tmp/missing.err"; fail "the error does not name the dataset"; }
 echo "loso_test: ok"

@@ -363,6 +363,9 @@ int report(const LosoArgs& a, const std::vector<Row>& rows) {
                             {"base_subtypes", a.base_subtypes},
                             {"c", o.c_grid.empty() ? 0.0 : o.c_grid[0]},
                             {"block_weights", o.block_weights},
+                            {"geometry", o.geom_layout == model::GeomLayout::FrontEndMeasurements ? "measurements"
+                                         : o.geom_layout == model::GeomLayout::FrontEndDerived    ? "derived"
+                                                                                                  : "silhouette"},
                             {"subtypes", jrows},
                             {"classes", jclasses},
                             {"macro_recall", macro}};
