@@ -44,7 +44,7 @@ std::vector<std::uint8_t> brute(const std::vector<std::uint8_t>& in, int w, int 
 TEST(BinaryMorphology, MatchesTheDefinition) {
   BinaryMorphology morph;
   morph.configure(80, 60);
-  for (int k : {1, 3, 5, 9}) {
+  for (int k : {1, 3, 5, 7, 9, 13, 21, 65}) {  // 65 (the largest): wider than the 69-70 px images
     for (std::uint32_t seed : {1u, 2u, 3u}) {
       const int w = 67 + static_cast<int>(seed), h = 41 + static_cast<int>(seed);  // odd sizes, inside the maximum
       const auto in = random_mask(w, h, 0.3 + 0.2 * seed, seed * 11 + static_cast<std::uint32_t>(k));

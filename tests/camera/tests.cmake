@@ -6,6 +6,7 @@ avc_add_test(gpio_test SOURCES camera/gpio_test.cpp DEPS avc::hal_gpio LABELS ca
 avc_add_test(speed_test SOURCES camera/speed_test.cpp DEPS avc::speed LABELS camera TIMEOUT 60)
 if(TARGET avc::vision)
   avc_add_test(vision_mask_test SOURCES camera/mask_test.cpp DEPS avc::vision LABELS camera TIMEOUT 120)
+  avc_add_test(vision_gaussian_mixture_test SOURCES camera/gaussian_mixture_test.cpp DEPS avc::vision avc::opencv LABELS camera TIMEOUT 300)
   avc_add_test(vision_ghost_filter_test SOURCES camera/ghost_filter_test.cpp DEPS avc::vision LABELS camera TIMEOUT 60)
   avc_add_test(vision_estimator_test
     SOURCES camera/estimator_test.cpp camera/aligned_alloc_counter.cpp

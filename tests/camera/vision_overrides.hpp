@@ -45,6 +45,7 @@ inline const VisionKey kVisionKeys[] = {
     AVC_VISION_KEY(exposure_time_constant_s),
     AVC_VISION_KEY(foreground_subsample),
     AVC_VISION_KEY(mog2_mixtures),
+    AVC_VISION_KEY(mog2_opencv),
 };
 #undef AVC_VISION_KEY
 

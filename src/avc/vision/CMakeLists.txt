@@ -3,10 +3,10 @@
 if(AVC_WITH_OPENCV)
   avc_add_module(vision
     SOURCES camera_model.cpp binary_mask.cpp speed_estimator.cpp speed_estimator_stages.cpp
-    speed_estimator_pixels.cpp ghost_filter.cpp
+    speed_estimator_pixels.cpp ghost_filter.cpp gaussian_mixture.cpp
     DEPS avc::speed avc::opencv)
   # The per-pixel mask loops are optimized (and vectorized) in every build type, so that the
   # Debug + ASan suite processes frames at a usable rate; they are byte AND/OR loops, exact in
   # any build.
-  set_source_files_properties(binary_mask.cpp PROPERTIES COMPILE_OPTIONS "-O3")
+  set_source_files_properties(binary_mask.cpp gaussian_mixture.cpp PROPERTIES COMPILE_OPTIONS "-O3")
 endif()

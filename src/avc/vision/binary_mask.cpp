@@ -16,75 +16,92 @@ void BinaryMorphology::configure(int max_width, int max_height) {
   b_.reserve_exact(n);
   (void)a_.resize(n);
   (void)b_.resize(n);
+  const auto line = static_cast<std::size_t>(max_width + 2 * kMaxRadius);
+  const std::size_t tall = static_cast<std::size_t>(max_width) * static_cast<std::size_t>(max_height + 2 * kMaxRadius);
+  for (FixedVector<std::uint8_t>* v : {&line_a_, &line_b_}) {
+    v->reserve_exact(line);
+    (void)v->resize(line);
+  }
+  for (FixedVector<std::uint8_t>* v : {&tall_a_, &tall_b_}) {
+    v->reserve_exact(tall);
+    (void)v->resize(tall);
+  }
 }
 
-// Both passes take the min (erosion) or max (dilation) of 0/255 bytes over a 1-D window as AND
-// or OR, one shifted row at a time: simple byte loops that the compiler vectorizes. Windows are
-// clipped at the image border (pixels outside neither set nor clear anything).
+// Both passes take the min (erosion) or max (dilation) of 0/255 bytes over a 1-D window of
+// L = 2r + 1 as AND or OR. The line is padded with r bytes of the operation's identity at both
+// ends (so windows clipped at the border come out as if clipped), then combined by doubling:
+// t_2c[i] = t_c[i] op t_c[i + c] until 2c > L, and out[i] = t_c[i] op t_c[i + L - c] (the two
+// windows of c overlap and cover L; op is idempotent). log2(L) + 1 byte passes instead of L - 1
+// (9 x 9: 4 instead of 8), each a byte loop the compiler vectorizes; exact.
+namespace {
+void combine(const std::uint8_t* __restrict a, const std::uint8_t* __restrict b, std::uint8_t* __restrict out,
+             std::size_t n, bool erode) {
+  if (erode) {
+    for (std::size_t i = 0; i < n; ++i) out[i] = a[i] & b[i];
+  } else {
+    for (std::size_t i = 0; i < n; ++i) out[i] = a[i] | b[i];
+  }
+}
+}  // namespace
+
 void BinaryMorphology::pass_h(ConstMaskView in, MaskView out, int r, bool erode) {
-  const int w = in.width;
+  const int w = in.width, L = 2 * r + 1;
+  const std::uint8_t ident = erode ? 255 : 0;
+  const auto padded = static_cast<std::size_t>(w + 2 * r);
+  std::uint8_t* t0 = line_a_.data();
+  std::uint8_t* t1 = line_b_.data();
   for (int y = 0; y < in.height; ++y) {
-    const std::uint8_t* s = in.row(y);
-    std::uint8_t* d = out.row(y);
-    if (w <= 2 * r) {  // narrow: every window is clipped
-      for (int x = 0; x < w; ++x) {
-        const int lo = std::max(0, x - r), hi = std::min(w - 1, x + r);
-        std::uint8_t acc = s[lo];
-        for (int j = lo + 1; j <= hi; ++j) acc = erode ? (acc & s[j]) : (acc | s[j]);
-        d[x] = acc;
-      }
-      continue;
+    std::memset(t0, ident, static_cast<std::size_t>(r));
+    std::memcpy(t0 + r, in.row(y), static_cast<std::size_t>(w));
+    std::memset(t0 + r + w, ident, static_cast<std::size_t>(r));
+    std::uint8_t* cur = t0;
+    std::uint8_t* next = t1;
+    std::size_t c = 1;
+    for (; 2 * c <= static_cast<std::size_t>(L); c *= 2) {
+      combine(cur, cur + c, next, padded - 2 * c + 1, erode);
+      std::swap(cur, next);
     }
-    // interior x in [r, w - r): d[x] = op over s[x - r .. x + r]
-    const int n = w - 2 * r;
-    std::memcpy(d + r, s, static_cast<std::size_t>(n));
-    for (int k = 1; k <= 2 * r; ++k) {
-      const std::uint8_t* src = s + k;
-      std::uint8_t* dst = d + r;
-      if (erode) {
-        for (int i = 0; i < n; ++i) dst[i] &= src[i];
-      } else {
-        for (int i = 0; i < n; ++i) dst[i] |= src[i];
-      }
-    }
-    // clipped windows at both ends
-    for (int x = 0; x < r; ++x) {
-      std::uint8_t a = s[0], b = s[w - 1];
-      for (int j = 1; j <= x + r; ++j) a = erode ? (a & s[j]) : (a | s[j]);
-      for (int j = 1; j <= x + r; ++j) b = erode ? (b & s[w - 1 - j]) : (b | s[w - 1 - j]);
-      d[x] = a;
-      d[w - 1 - x] = b;
-    }
+    combine(cur, cur + (static_cast<std::size_t>(L) - c), out.row(y), static_cast<std::size_t>(w), erode);
   }
 }
 
 void BinaryMorphology::pass_v(ConstMaskView in, MaskView out, int r, bool erode) {
-  const int w = in.width, h = in.height;
-  for (int y = 0; y < h; ++y) {
-    const int lo = std::max(0, y - r), hi = std::min(h - 1, y + r);
-    std::uint8_t* d = out.row(y);
-    std::memcpy(d, in.row(lo), static_cast<std::size_t>(w));
-    for (int yy = lo + 1; yy <= hi; ++yy) {
-      const std::uint8_t* s = in.row(yy);
-      if (erode) {
-        for (int x = 0; x < w; ++x) d[x] &= s[x];
-      } else {
-        for (int x = 0; x < w; ++x) d[x] |= s[x];
-      }
+  const int w = in.width, h = in.height, L = 2 * r + 1;
+  const std::uint8_t ident = erode ? 255 : 0;
+  const auto stride = static_cast<std::size_t>(max_width_), uw = static_cast<std::size_t>(w);
+  const int rows = h + 2 * r;
+  std::uint8_t* cur = tall_a_.data();
+  std::uint8_t* next = tall_b_.data();
+  for (int i = 0; i < r; ++i) {
+    std::memset(cur + static_cast<std::size_t>(i) * stride, ident, uw);
+    std::memset(cur + static_cast<std::size_t>(r + h + i) * stride, ident, uw);
+  }
+  for (int y = 0; y < h; ++y) std::memcpy(cur + static_cast<std::size_t>(r + y) * stride, in.row(y), uw);
+  int c = 1;
+  for (; 2 * c <= L; c *= 2) {
+    for (int i = 0; i + 2 * c <= rows; ++i) {
+      combine(cur + static_cast<std::size_t>(i) * stride, cur + static_cast<std::size_t>(i + c) * stride,
+              next + static_cast<std::size_t>(i) * stride, uw, erode);
     }
+    std::swap(cur, next);
+  }
+  for (int y = 0; y < h; ++y) {
+    combine(cur + static_cast<std::size_t>(y) * stride, cur + static_cast<std::size_t>(y + L - c) * stride, out.row(y),
+            uw, erode);
   }
 }
 
 void BinaryMorphology::erode(ConstMaskView in, MaskView out, int k) {
   const MaskView a = scratch(a_, in.width, in.height);
-  pass_h(in, a, k / 2, true);
-  pass_v(a, out, k / 2, true);
+  pass_h(in, a, std::min(k / 2, kMaxRadius), true);
+  pass_v(a, out, std::min(k / 2, kMaxRadius), true);
 }
 
 void BinaryMorphology::dilate(ConstMaskView in, MaskView out, int k) {
   const MaskView a = scratch(a_, in.width, in.height);
-  pass_h(in, a, k / 2, false);
-  pass_v(a, out, k / 2, false);
+  pass_h(in, a, std::min(k / 2, kMaxRadius), false);
+  pass_v(a, out, std::min(k / 2, kMaxRadius), false);
 }
 
 void BinaryMorphology::open(ConstMaskView in, MaskView out, int k) {
@@ -120,6 +137,22 @@ void BlobLabeler::configure(int max_width, int max_height, std::size_t max_blobs
   blobs_.reserve_exact(max_blobs);
 }
 
+namespace {
+// From x, skips whole 8-byte words of `value` (0 or 255): most of a mask row is clear, and a
+// set run of a 0/255 mask is all 255 (any other non-zero byte ends the skip, the byte loop
+// after it decides).
+int skip_words(const std::uint8_t* s, int x, int w, std::uint8_t value) {
+  const std::uint64_t all = value ? ~std::uint64_t{0} : 0;
+  while (x + 8 <= w) {
+    std::uint64_t v;
+    std::memcpy(&v, s + x, sizeof v);
+    if (v != all) break;
+    x += 8;
+  }
+  return x;
+}
+}  // namespace
+
 std::uint32_t BlobLabeler::find(std::uint32_t i) {
   while (runs_[i].parent != i) {
     runs_[i].parent = runs_[runs_[i].parent].parent;  // path halving
@@ -142,9 +175,11 @@ void BlobLabeler::label(ConstMaskView mask, int min_area_px) {
     int x = 0;
     std::uint32_t p = prev_begin;
     while (x < w) {
+      x = skip_words(s, x, w, 0);
       while (x < w && s[x] == 0) ++x;
       if (x >= w) break;
       const int x0 = x;
+      x = skip_words(s, x, w, 255);
       while (x < w && s[x] != 0) ++x;
       const auto idx = static_cast<std::uint32_t>(runs_.size());
       (void)runs_.push_back(

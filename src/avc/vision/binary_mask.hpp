@@ -41,7 +41,9 @@ class BinaryMorphology {
  public:
   /// Allocates scratch for images up to width x height.
   void configure(int max_width, int max_height);
-  /// out may not alias in. k = 1 copies. Views must fit the configured size.
+  static constexpr int kMaxRadius = 32;  ///< k <= 2 kMaxRadius + 1
+  /// out may not alias in. k = 1 copies. Views must fit the configured size; k is clamped to
+  /// 2 kMaxRadius + 1.
   void erode(ConstMaskView in, MaskView out, int k);
   void dilate(ConstMaskView in, MaskView out, int k);
   /// Opening (erode, dilate) removes specks smaller than k; closing (dilate, erode) fills gaps.
@@ -56,6 +58,7 @@ class BinaryMorphology {
   }
   int max_width_ = 0, max_height_ = 0;
   FixedVector<std::uint8_t> a_, b_;
+  FixedVector<std::uint8_t> line_a_, line_b_, tall_a_, tall_b_;  ///< padded lines for the passes
 };
 
 struct Blob {

@@ -119,8 +119,11 @@ Status SpeedEstimator::configure(const VisionConfig& cfg) {
   if (cfg.opencv_threads >= 0) cv::setNumThreads(cfg.opencv_threads);
 
   const int w = cfg.roi.width, h = cfg.roi.height;
-  m.mog2 = cv::createBackgroundSubtractorMOG2(cfg.mog2_history, cfg.mog2_var_threshold, cfg.mog2_detect_shadows);
-  m.mog2->setNMixtures(cfg.mog2_mixtures);
+  m.mog2.reset();
+  if (cfg.mog2_opencv) {
+    m.mog2 = cv::createBackgroundSubtractorMOG2(cfg.mog2_history, cfg.mog2_var_threshold, cfg.mog2_detect_shadows);
+    m.mog2->setNMixtures(cfg.mog2_mixtures);
+  }
   const cv::Size win(cfg.lk_window_px, cfg.lk_window_px);
   m.lk = cv::SparsePyrLKOpticalFlow::create(
       win, cfg.lk_max_level,
@@ -133,6 +136,14 @@ Status SpeedEstimator::configure(const VisionConfig& cfg) {
     fh = (fh + 1) / 2;
   }
   m.mog_out.create(fh, fw, CV_8UC1);
+  if (!cfg.mog2_opencv) {
+    MixtureConfig mc;
+    mc.history = cfg.mog2_history;
+    mc.var_threshold = static_cast<float>(cfg.mog2_var_threshold);
+    mc.detect_shadows = cfg.mog2_detect_shadows;
+    mc.mixtures = cfg.mog2_mixtures;
+    if (m.mixture.configure(fw, fh, mc) != Status::Ok) return m.fail(Status::InvalidArgument, "background model: bad size");
+  }
   m.fg_raw.create(fh, fw, CV_8UC1);
   m.fg_open.create(fh, fw, CV_8UC1);
   m.fg_small.create(fh, fw, CV_8UC1);
@@ -219,7 +230,7 @@ void SpeedEstimator::reset() {
   Impl& m = *impl_;
   if (!m.configured) return;
   for (std::size_t i = 0; i < m.cfg.max_tracks; ++i) m.tracks[i].active = false;
-  m.mog2->clear();
+  if (m.mog2) m.mog2->clear();  // OpenCV's is a no-op: the background model is kept, as ours
   m.prev_valid = false;
   m.have_prev_t = false;
   m.frames_seen = 0;

@@ -76,6 +76,10 @@ struct VisionConfig {
   bool mog2_detect_shadows = true;   ///< shadows are marked (127) and left out of the foreground
   double mog2_learning_rate = -1.0;  ///< -1: automatic (1 / min(frames, history))
   int mog2_mixtures = 5;             ///< Gaussians per pixel (OpenCV's default 5; 3 costs ~10 % less)
+  /// false: our own implementation of MOG2's algorithm (gaussian_mixture.hpp: the same masks,
+  /// tested against OpenCV's, at a fraction of the cost on the board); true: OpenCV's
+  /// BackgroundSubtractorMOG2 itself.
+  bool mog2_opencv = false;
   int warmup_frames = 25;            ///< frames that only train the background (no tracks)
   /// MOG2 and the opening and closing run on the ROI decimated by this in both axes: 1 (full
   /// resolution), 2 or 4 (the LK pyramid's level 1 or 2: a 5 x 5 Gaussian then every second

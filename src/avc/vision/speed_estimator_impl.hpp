@@ -15,6 +15,7 @@
 #include "avc/common/fixed_vector.hpp"
 #include "avc/speed/accumulated_mean.hpp"
 #include "avc/vision/binary_mask.hpp"
+#include "avc/vision/gaussian_mixture.hpp"
 #include "avc/vision/speed_estimator.hpp"
 
 namespace avc::vision {
@@ -76,7 +77,8 @@ struct SpeedEstimator::Impl {
   std::array<char, 256> error{};
 
   // OpenCV state
-  cv::Ptr<cv::BackgroundSubtractorMOG2> mog2;
+  cv::Ptr<cv::BackgroundSubtractorMOG2> mog2;  ///< only with cfg.mog2_opencv
+  GaussianMixtureBackground mixture;           ///< otherwise
   cv::Ptr<cv::SparsePyrLKOpticalFlow> lk;
   cv::Mat mog_out;                    ///< MOG2's mask: 0, 127 (shadow), 255
   cv::Mat fg_raw, fg_open, fg_small;  ///< foreground (0/255) at its resolution: raw, opened, closed

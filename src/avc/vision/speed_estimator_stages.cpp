@@ -135,7 +135,12 @@ void SpeedEstimator::Impl::subtract_background(const cv::Mat& img, FrameResult& 
   freeze_run = stopped ? freeze_run + 1 : 0;
   r.background_frozen = stopped && freeze_run <= c.max_freeze_frames;
   if (r.background_frozen) ++stats.frozen_frames;
-  mog2->apply(img, mog_out, r.background_frozen ? 0.0 : c.mog2_learning_rate);
+  const double rate = r.background_frozen ? 0.0 : c.mog2_learning_rate;
+  if (mog2) {
+    mog2->apply(img, mog_out, rate);
+  } else {
+    mixture.apply(cview(img), view(mog_out), rate);
+  }
   ++frames_seen;
   for (int y = 0; y < mog_out.rows; ++y) {
     const std::uint8_t* s = mog_out.ptr<std::uint8_t>(y);
