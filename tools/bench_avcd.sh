@@ -21,17 +21,19 @@
 #      at an assumed 0.8 instructions per cycle at 1.2 GHz (0.96 G instructions/s; issue 11's
 #      target: under half a core). tools/bench_camera_arm.sh splits the camera part by stage.
 #
-#   tools/bench_avcd.sh [--vehicles N] [--realtime-vehicles M] [--seed S] [--arm BUILD_DIR]
+#   tools/bench_avcd.sh [--vehicles N] [--realtime-vehicles M] [--seed S] [--arm BUILD_DIR] [--arm-camera-only]
+# --arm-camera-only: only the last part of 5 (the whole daemon with the camera on aarch64).
 # Needs the host-release build (avcd, avc-sim) and /usr/bin/time.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-N=30; M=6; SEED=7; ARM=build/aarch64
+N=30; M=6; SEED=7; ARM=build/aarch64; CAMONLY=0
 while [ $# -gt 0 ]; do
   case "$1" in
     --vehicles) N=$2; shift 2 ;;
     --realtime-vehicles) M=$2; shift 2 ;;
     --seed) SEED=$2; shift 2 ;;
     --arm) ARM=$2; shift 2 ;;
+    --arm-camera-only) CAMONLY=1; shift ;;
     *) echo "bench_avcd.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -77,6 +79,7 @@ replay() {  # $1 session, $2 label, rest: avcd replay options
   stats "$tmp/ev.jsonl" "$tmp/time.txt" "$s/truth.json" "$label" "$t0" "$t1"
 }
 
+if [ "$CAMONLY" = 0 ]; then
 echo "avcd benchmark: $(nproc) cores, $(uname -m), model $MODEL, sessions avc-sim --seed $SEED"
 "$BIN/avc-sim" session --vehicles "$N" --seed "$SEED" --out "$tmp/s" --quiet
 replay "$tmp/s" "1. replay, camera, as fast as possible ($N vehicles)"
@@ -107,6 +110,7 @@ peak_rss "$tmp/e" "start-up only (no vehicle)" --speed truth
   --no-frames --out "$tmp/w" --quiet
 peak_rss "$tmp/w" "worst case: 10 buses and trucks at 3-3.6 km/h" --speed truth
 rm -rf "$tmp/e" "$tmp/w"
+fi
 
 if [ -x "$ARM/bin/avcd" ] && command -v qemu-aarch64 >/dev/null; then
   cc -O2 -shared -fPIC -o "$tmp/libinsn.so" tools/qemu_insn_plugin.c
@@ -116,6 +120,7 @@ if [ -x "$ARM/bin/avcd" ] && command -v qemu-aarch64 >/dev/null; then
   }
   "$BIN/avc-sim" session --vehicles 4 --seed 11 --out "$tmp/a" --quiet --no-frames --lead-in-s 4
   "$BIN/avc-sim" session --vehicles 12 --seed 11 --out "$tmp/b" --quiet --no-frames --lead-in-s 4
+  if [ "$CAMONLY" = 0 ]; then
   ia=$(count "$tmp/a"); ib=$(count "$tmp/b")
   /usr/bin/python3 - "$ia" "$ib" "$tmp/a/truth.json" "$tmp/b/truth.json" <<'PY'
 import json, sys
@@ -126,6 +131,7 @@ print(f"  4 vehicles, {sa['scans_measured']} scans: {ia / 1e6:.0f} M instruction
       f" 12 vehicles, {sb['scans_measured']} scans: {ib / 1e6:.0f} M")
 print(f"  per additional vehicle (with its scans and the gaps between them): {(ib - ia) / 8 / 1e6:.1f} M instructions")
 PY
+  fi
   countcam() {  # $1 session -> guest instructions of the whole daemon, camera on
     qemu-aarch64 -L / -plugin "$tmp/libinsn.so" -d plugin "$ARM/bin/avcd" replay "$1" --model "$MODEL" \
       --quiet --status-interval 0 2>&1 >/dev/null | sed -n 's/^insns: //p'

@@ -1,7 +1,8 @@
 // GaussianMixtureBackground against its oracle, OpenCV's BackgroundSubtractorMOG2 with the same
 // parameters: the masks (0, 127, 255) agree pixel for pixel on a synthetic sequence with noise,
 // vehicles brighter and darker than the road (shadows), one that stops for longer than the
-// model takes to learn it, frozen frames (learning rate 0) and a restart (learning rate 1); no allocation per
+// model takes to learn it, frozen frames (learning rate 0, where classify() must give the same mask) and a restart
+// (learning rate 1); no allocation per
 // frame. Bit-for-bit equality is not asserted: the two may round a multiply-add differently
 // (fused on one, not the other), which can flip a comparison at a threshold now and then.
 #include <gtest/gtest.h>
@@ -51,17 +52,23 @@ void run_against_opencv(int mixtures, int w, int h) {
   ASSERT_EQ(ours.configure(w, h, mc), avc::Status::Ok);
   cv::Ptr<cv::BackgroundSubtractorMOG2> oracle = cv::createBackgroundSubtractorMOG2(500, 16, true);
   oracle->setNMixtures(mixtures);
-  cv::Mat img(h, w, CV_8UC1), want(h, w, CV_8UC1), got(h, w, CV_8UC1);
+  cv::Mat img(h, w, CV_8UC1), want(h, w, CV_8UC1), got(h, w, CV_8UC1), cls(h, w, CV_8UC1);
   std::uint64_t differ = 0, total = 0, fg = 0, shadow = 0, allocs = 0;
   for (int i = 0; i < 420; ++i) {
     scene.frame(i, img);
     // frozen while the box stands; a learning rate of 1 restarts the model
     const double lr = (i >= 150 && i < 250) ? 0.0 : (i == 380 ? 1.0 : -1.0);
+    const bool frozen = lr == 0.0;
+    if (frozen) ours.classify(ConstMaskView(img.data, w, h, img.step), MaskView{cls.data, w, h, cls.step});
     oracle->apply(img, want, lr);
     {
       avc::test::AllocScope scope;
       ours.apply(ConstMaskView(img.data, w, h, img.step), MaskView{got.data, w, h, got.step}, lr);
       allocs += scope.count();
+    }
+    // classify() gives apply()'s mask without learning (and leaves the model as it was)
+    if (frozen) {
+      EXPECT_EQ(cv::countNonZero(cls != got), 0) << "classify, frame " << i;
     }
     std::uint64_t d = 0;
     for (int y = 0; y < h; ++y)

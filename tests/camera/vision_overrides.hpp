@@ -46,6 +46,7 @@ inline const VisionKey kVisionKeys[] = {
     AVC_VISION_KEY(foreground_subsample),
     AVC_VISION_KEY(mog2_mixtures),
     AVC_VISION_KEY(mog2_opencv),
+    AVC_VISION_KEY(background_update_interval),
 };
 #undef AVC_VISION_KEY
 

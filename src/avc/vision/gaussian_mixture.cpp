@@ -5,13 +5,17 @@
 #include <cmath>
 #include <cstring>
 
+#if defined(__aarch64__) && defined(__ARM_NEON)
+#include <arm_neon.h>  // horizontal max only (any, max_lane); the rest is portable vector code
+#endif
+
 namespace avc::vision {
 
 namespace {
 
 // 4 lanes of float / int32 (GCC and Clang vector extensions: NEON on aarch64, SSE on x86-64).
-using v4f = float __attribute__((vector_size(16)));
-using v4i = std::int32_t __attribute__((vector_size(16)));
+using v4f = GaussianMixtureBackground::v4f;
+using v4i = GaussianMixtureBackground::v4i;
 using v4u8 = std::uint8_t __attribute__((vector_size(4)));
 using v2u64 = std::uint64_t __attribute__((vector_size(16)));
 constexpr int kLanes = 4;
@@ -24,15 +28,27 @@ inline v4f load(const float* p) {
 inline void store(float* p, v4f v) { std::memcpy(p, &v, sizeof v); }
 inline v4f splat(float f) { return v4f{f, f, f, f}; }
 inline v4i splat(std::int32_t i) { return v4i{i, i, i, i}; }
+#if defined(__aarch64__) && defined(__ARM_NEON)
+// One horizontal instruction on NEON (umaxv / smaxv) instead of lane moves.
+inline bool any(v4i m) {
+  uint32x4_t u;
+  std::memcpy(&u, &m, sizeof u);
+  return vmaxvq_u32(u) != 0;
+}
+inline std::int32_t max_lane(v4i v) {
+  int32x4_t s;
+  std::memcpy(&s, &v, sizeof s);
+  return vmaxvq_s32(s);
+}
+#else
 inline bool any(v4i m) {
   const v2u64 u = reinterpret_cast<v2u64>(m);
   return (u[0] | u[1]) != 0;
 }
+inline std::int32_t max_lane(v4i v) { return std::max(std::max(v[0], v[1]), std::max(v[2], v[3])); }
+#endif
 inline v4f select(v4i m, v4f a, v4f b) { return m ? a : b; }
 inline v4i select(v4i m, v4i a, v4i b) { return m ? a : b; }
-inline std::int32_t max_lane(v4i v) {
-  return std::max(std::max(v[0], v[1]), std::max(v[2], v[3]));
-}
 
 // One mode of 4 pixels (the three planes at one offset).
 struct Mode4 {
@@ -86,13 +102,29 @@ void GaussianMixtureBackground::apply(ConstMaskView image, MaskView mask, double
                         : 1.0 / static_cast<double>(std::min<std::uint64_t>(2 * frames_, static_cast<std::uint64_t>(cfg_.history)));
   const Rates r{static_cast<float>(lr), 1.f - static_cast<float>(lr), static_cast<float>(-lr * cfg_.complexity_reduction)};
   for (int y = 0; y < height_; ++y) {
-    const std::uint8_t* s = image.row(y);
-    float* f = row_.data();
-    for (int x = 0; x < width_; ++x) f[x] = static_cast<float>(s[x]);
-    for (int x = width_; x < stride_; ++x) f[x] = 0.f;
+    load_row(image, y);
     update_row(y, r);
     std::memcpy(mask.row(y), row_mask_.data(), static_cast<std::size_t>(width_));
   }
+}
+
+void GaussianMixtureBackground::classify(ConstMaskView image, MaskView mask) {
+  for (int y = 0; y < height_; ++y) {
+    if (frames_ == 0) {
+      std::memset(mask.row(y), 255, static_cast<std::size_t>(width_));
+      continue;
+    }
+    load_row(image, y);
+    classify_row(y);
+    std::memcpy(mask.row(y), row_mask_.data(), static_cast<std::size_t>(width_));
+  }
+}
+
+void GaussianMixtureBackground::load_row(ConstMaskView image, int y) {
+  const std::uint8_t* s = image.row(y);
+  float* f = row_.data();
+  for (int x = 0; x < width_; ++x) f[x] = static_cast<float>(s[x]);
+  for (int x = width_; x < stride_; ++x) f[x] = 0.f;
 }
 
 // One row, 4 pixels at a time. Per pixel, as OpenCV's MOG2Invoker: the modes in order of
@@ -148,7 +180,38 @@ inline void move_up(float* b, v4i start, int j_max, const Mode4& carry, v4f key)
   M(b, 0) = select(moving, carry.mean, M(b, 0));
 }
 
+// OpenCV's detectShadowGMM for one channel: a background mode (in order, while the heavier
+// ones weigh at most TB) of which the pixel is a darker version, tau <= x / mean <= 1. The
+// colour distortion test it then makes, |a mean - x|^2 < Tb var a^2, holds for one channel
+// (a mean = x up to rounding, against at least Tb var_min tau^2).
+bool shadow(const MixtureConfig& c, const float* b, int lane, float x, int nmodes) {
+  float t_weight = 0.f;
+  for (int k = 0; k < nmodes; ++k) {
+    const float* mode = b + k * kModeFloats;
+    const float mean = mode[2 * kLanes + lane];
+    const float num = x * mean, den = mean * mean;
+    if (den == 0.f) return false;
+    if (num <= den && num >= c.shadow_tau * den) return true;
+    t_weight += mode[lane];
+    if (t_weight > c.background_ratio) return false;
+  }
+  return false;
+}
+
 }  // namespace
+
+// The 4 mask bytes of a block: 0 background, else shadow_value or 255.
+void GaussianMixtureBackground::write_mask(const float* b, v4f x, v4i nm, v4i bg, std::uint8_t* out) const {
+  if (!any(~bg)) {
+    std::memset(out, 0, kLanes);
+    return;
+  }
+  for (int l = 0; l < kLanes; ++l) {
+    std::uint8_t m = 0;
+    if (!bg[l]) m = cfg_.detect_shadows && shadow(cfg_, b, l, x[l], nm[l]) ? cfg_.shadow_value : 255;
+    out[l] = m;
+  }
+}
 
 // One row, 4 pixels at a time. Per pixel, as OpenCV's MOG2Invoker: the modes in order of
 // weight; each weight decays (w = (1 - a) w - a CT); the first mode within Tg variances takes
@@ -241,34 +304,35 @@ void GaussianMixtureBackground::update_row_k(int y, const Rates& r) {
     }
     const v4u8 n_out = __builtin_convertvector(nm, v4u8);
     std::memcpy(modes + x0, &n_out, sizeof n_out);
-    if (!any(~bg)) {
-      std::memset(row_mask_.data() + x0, 0, kLanes);
-      continue;
-    }
-    for (int l = 0; l < kLanes; ++l) {
-      std::uint8_t m = 0;
-      if (!bg[l]) m = cfg_.detect_shadows && shadow(b, l, x[l], nm[l]) ? cfg_.shadow_value : 255;
-      row_mask_[static_cast<std::size_t>(x0 + l)] = m;
-    }
+    write_mask(b, x, nm, bg, row_mask_.data() + x0);
   }
 }
 
-// OpenCV's detectShadowGMM for one channel: a background mode (in order, while the heavier
-// ones weigh at most TB) of which the pixel is a darker version, tau <= x / mean <= 1. The
-// colour distortion test it then makes, |a mean - x|^2 < Tb var a^2, holds for one channel
-// (a mean = x up to rounding, against at least Tb var_min tau^2).
-bool GaussianMixtureBackground::shadow(const float* b, int lane, float x, int nmodes) const {
-  float t_weight = 0.f;
-  for (int k = 0; k < nmodes; ++k) {
-    const float* mode = b + k * kModeFloats;
-    const float mean = mode[2 * kLanes + lane];
-    const float num = x * mean, den = mean * mean;
-    if (den == 0.f) return false;
-    if (num <= den && num >= cfg_.shadow_tau * den) return true;
-    t_weight += mode[lane];
-    if (t_weight > cfg_.background_ratio) return false;
+// The classification of update_row without the update: background when a mode within Tb
+// variances comes before the heavier modes weigh TB, looking up to the first mode within Tg
+// variances (the one an update would take the sample into); shadows as there.
+void GaussianMixtureBackground::classify_row(int y) {
+  const int K = cfg_.mixtures;
+  const v4f Tb = splat(cfg_.var_threshold), TB = splat(cfg_.background_ratio), Tg = splat(cfg_.var_threshold_gen);
+  const std::size_t row0 = static_cast<std::size_t>(y) * static_cast<std::size_t>(stride_);
+  const std::uint8_t* modes = modes_.data() + row0;
+  float* b = model_.data() + row0 / kLanes * static_cast<std::size_t>(K) * kModeFloats;
+  for (int x0 = 0; x0 < stride_; x0 += kLanes, b += K * kModeFloats) {
+    const v4f x = load(row_.data() + x0);
+    v4u8 n8;
+    std::memcpy(&n8, modes + x0, sizeof n8);
+    const v4i nm = __builtin_convertvector(n8, v4i);
+    v4i open = splat(0) < nm, bg = splat(0);
+    v4f total = splat(0.f);
+    for (int k = 0; k < K && any(open); ++k) {
+      const v4f d = M(b, k) - x, vk = V(b, k);
+      const v4f dist2 = d * d;
+      bg |= open & (total < TB) & (dist2 < Tb * vk);
+      open &= ~(dist2 < Tg * vk) & (splat(k + 1) < nm);
+      total += W(b, k);
+    }
+    write_mask(b, x, nm, bg, row_mask_.data() + x0);
   }
-  return false;
 }
 
 }  // namespace avc::vision

@@ -34,6 +34,9 @@ struct MixtureConfig {
 
 class GaussianMixtureBackground {
  public:
+  /// 4 lanes of float / int32 (GCC and Clang vector extensions: NEON on aarch64, SSE on x86-64).
+  using v4f = float __attribute__((vector_size(16)));
+  using v4i = std::int32_t __attribute__((vector_size(16)));
   /// Allocates the model for width x height images. InvalidArgument for a bad size or config.
   Status configure(int width, int height, const MixtureConfig& cfg);
   /// Forget the model: the next apply() starts a new one. (OpenCV's MOG2 clear() is
@@ -43,6 +46,9 @@ class GaussianMixtureBackground {
   /// foreground). learning_rate < 0: automatic; 0: classify without learning. Both views must
   /// be the configured size.
   void apply(ConstMaskView image, MaskView mask, double learning_rate);
+  /// Writes the mask for `image` as apply() would classify it, without changing the model (for
+  /// frames between updates; a frame before the first apply() is all foreground).
+  void classify(ConstMaskView image, MaskView mask);
   std::uint64_t frames() const { return frames_; }
   /// Bytes of model state (the budget in docs/avcd.md).
   std::size_t model_bytes() const;
@@ -55,8 +61,9 @@ class GaussianMixtureBackground {
   void update_row(int y, const Rates& r);
   template <int K>
   void update_row_k(int y, const Rates& r);
-  /// OpenCV's shadow test for lane `lane` of the 4-pixel block at b.
-  bool shadow(const float* b, int lane, float x, int nmodes) const;
+  void load_row(ConstMaskView image, int y);
+  void classify_row(int y);
+  void write_mask(const float* b, v4f x, v4i nm, v4i bg, std::uint8_t* out) const;
 
   MixtureConfig cfg_{};
   int width_ = 0, height_ = 0, stride_ = 0;  ///< stride: width rounded up to the vector width

@@ -49,6 +49,10 @@ Status validate(const VisionConfig& c, std::span<char> why) {
   if (c.mog2_history < 1) return bad("mog2_history", "must be >= 1");
   if (!(c.mog2_var_threshold > 0.0)) return bad("mog2_var_threshold", "must be > 0");
   if (c.mog2_mixtures < 1 || c.mog2_mixtures > 8) return bad("mog2_mixtures", "must be 1..8");
+  if (c.background_update_interval < 1 || c.background_update_interval > 8 ||
+      (c.mog2_opencv && c.background_update_interval != 1)) {
+    return bad("background_update_interval", "must be 1..8 (1 with mog2_opencv)");
+  }
   if (c.open_kernel_px < 1 || c.open_kernel_px % 2 == 0 || c.open_kernel_px > 31)
     return bad("open_kernel_px", "must be odd, 1..31");
   if (c.close_kernel_px < 1 || c.close_kernel_px % 2 == 0 || c.close_kernel_px > 31)
@@ -138,7 +142,7 @@ Status SpeedEstimator::configure(const VisionConfig& cfg) {
   m.mog_out.create(fh, fw, CV_8UC1);
   if (!cfg.mog2_opencv) {
     MixtureConfig mc;
-    mc.history = cfg.mog2_history;
+    mc.history = std::max(1, cfg.mog2_history / cfg.background_update_interval);
     mc.var_threshold = static_cast<float>(cfg.mog2_var_threshold);
     mc.detect_shadows = cfg.mog2_detect_shadows;
     mc.mixtures = cfg.mog2_mixtures;

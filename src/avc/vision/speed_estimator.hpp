@@ -80,6 +80,10 @@ struct VisionConfig {
   /// tested against OpenCV's, at a fraction of the cost on the board); true: OpenCV's
   /// BackgroundSubtractorMOG2 itself.
   bool mog2_opencv = false;
+  /// Our model (not OpenCV's) learns on every n-th frame only, with history / n (so the same
+  /// time constants); the frames between are classified by the model as it stands (cost on the
+  /// board, docs/camera.md). 1: every frame (OpenCV's behaviour).
+  int background_update_interval = 1;
   int warmup_frames = 25;            ///< frames that only train the background (no tracks)
   /// MOG2 and the opening and closing run on the ROI decimated by this in both axes: 1 (full
   /// resolution), 2 or 4 (the LK pyramid's level 1 or 2: a 5 x 5 Gaussian then every second

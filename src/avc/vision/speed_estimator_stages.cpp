@@ -136,10 +136,13 @@ void SpeedEstimator::Impl::subtract_background(const cv::Mat& img, FrameResult& 
   r.background_frozen = stopped && freeze_run <= c.max_freeze_frames;
   if (r.background_frozen) ++stats.frozen_frames;
   const double rate = r.background_frozen ? 0.0 : c.mog2_learning_rate;
+  const auto interval = static_cast<std::uint64_t>(c.background_update_interval);
   if (mog2) {
     mog2->apply(img, mog_out, rate);
-  } else {
+  } else if (interval <= 1 || frames_seen % interval == 0) {
     mixture.apply(cview(img), view(mog_out), rate);
+  } else {
+    mixture.classify(cview(img), view(mog_out));
   }
   ++frames_seen;
   for (int y = 0; y < mog_out.rows; ++y) {
