@@ -150,8 +150,9 @@ Status SpeedEstimator::configure(const VisionConfig& cfg) {
   }
   m.fg_raw.create(fh, fw, CV_8UC1);
   m.fg_open.create(fh, fw, CV_8UC1);
-  m.fg_small.create(fh, fw, CV_8UC1);
-  m.subsampled.create(fh, fw, CV_8UC1);
+  const bool decimated = cfg.foreground_decimation > 1;  // else these two are not used
+  m.fg_small.create(decimated ? fh : 1, decimated ? fw : 1, CV_8UC1);
+  m.subsampled.create(decimated ? fh : 1, decimated ? fw : 1, CV_8UC1);
   m.fg.create(h, w, CV_8UC1);
   m.detect_mask.create(h, w, CV_8UC1);
   m.detect_mask_eroded.create(h, w, CV_8UC1);
