@@ -2,7 +2,8 @@
 //   1. the region of interest (640 x 320 in the seed) of each 8-bit luma frame, its brightness
 //      held steady against the camera's auto-exposure;
 //   2. background subtraction with an adaptive Gaussian mixture (KaewTraKulPong & Bowden 2002;
-//      OpenCV's MOG2, Zivkovic 2004), shadow detection on and shadows left out of the
+//      MOG2, Zivkovic 2004: our implementation of OpenCV's, gaussian_mixture.hpp, the same
+//      masks at a third of the cost on the board), shadow detection on and shadows left out of the
 //      foreground; the mask is opened and closed and split into 8-connected blobs with a
 //      minimum area (binary_mask.hpp);
 //   3. KLT features (Shi-Tomasi corners, cv::goodFeaturesToTrack, on the blob's mask, on its
@@ -21,8 +22,8 @@
 // the laser's vehicle can be matched to them (avc/speed/camera_speed_source.hpp).
 //
 // Memory: every cv::Mat, pyramid, point vector and track buffer is allocated in configure().
-// Per frame our own code allocates nothing; what OpenCV still allocates inside MOG2, the
-// pyramid, LK and the corner detector is measured by tests/camera and listed in docs/camera.md.
+// Per frame our own code allocates nothing (our MOG2 included); what OpenCV still allocates in the
+// pyramid, LK and the corner detector (and in its MOG2 with mog2_opencv) is measured by tests/camera and listed in docs/camera.md.
 // OpenCV's thread count is process-wide: configure() sets it to opencv_threads (default 1: the
 // calls run on the camera thread, without the thread pool's per-call jobs).
 //
@@ -91,9 +92,9 @@ struct VisionConfig {
   /// scaled back up to the ROI (each pixel to a d x d block) for the blobs and the detection
   /// masks; open_kernel_px and close_kernel_px stay in ROI pixels (a kernel k runs as the odd
   /// size nearest k / d, at least 1).
-  /// MOG2 is most of the camera path's cost on the board (38.5 of 55 M aarch64 instructions per
-  /// frame at full resolution); 4 brings the path to 12.7 M but loses vehicles in the demo
-  /// session (docs/camera.md "Cost on the board"), so the default stays 1 for now.
+  /// With OpenCV's MOG2, 4 brought the path from 50.8 to 12.7 M aarch64 instructions per frame
+  /// but lost vehicles in the demo session, and 2 fails the synthetic tests (docs/camera.md
+  /// "Cost on the board"), so the default stays 1 (our MOG2: 22.7 M at full resolution).
   int foreground_decimation = 1;
   /// Decimate by taking every d-th pixel of every d-th row instead (no smoothing: MOG2 sees the
   /// pixels' own noise, as at full resolution; the smoothed pyramid level left ghosts that lasted
