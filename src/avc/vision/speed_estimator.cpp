@@ -49,6 +49,10 @@ Status validate(const VisionConfig& c, std::span<char> why) {
   if (c.mog2_history < 1) return bad("mog2_history", "must be >= 1");
   if (!(c.mog2_var_threshold > 0.0)) return bad("mog2_var_threshold", "must be > 0");
   if (c.mog2_mixtures < 1 || c.mog2_mixtures > 8) return bad("mog2_mixtures", "must be 1..8");
+  if (c.background_update_interval < 1 || c.background_update_interval > 8 ||
+      (c.mog2_opencv && c.background_update_interval != 1)) {
+    return bad("background_update_interval", "must be 1..8 (1 with mog2_opencv)");
+  }
   if (c.open_kernel_px < 1 || c.open_kernel_px % 2 == 0 || c.open_kernel_px > 31)
     return bad("open_kernel_px", "must be odd, 1..31");
   if (c.close_kernel_px < 1 || c.close_kernel_px % 2 == 0 || c.close_kernel_px > 31)
@@ -119,8 +123,11 @@ Status SpeedEstimator::configure(const VisionConfig& cfg) {
   if (cfg.opencv_threads >= 0) cv::setNumThreads(cfg.opencv_threads);
 
   const int w = cfg.roi.width, h = cfg.roi.height;
-  m.mog2 = cv::createBackgroundSubtractorMOG2(cfg.mog2_history, cfg.mog2_var_threshold, cfg.mog2_detect_shadows);
-  m.mog2->setNMixtures(cfg.mog2_mixtures);
+  m.mog2.reset();
+  if (cfg.mog2_opencv) {
+    m.mog2 = cv::createBackgroundSubtractorMOG2(cfg.mog2_history, cfg.mog2_var_threshold, cfg.mog2_detect_shadows);
+    m.mog2->setNMixtures(cfg.mog2_mixtures);
+  }
   const cv::Size win(cfg.lk_window_px, cfg.lk_window_px);
   m.lk = cv::SparsePyrLKOpticalFlow::create(
       win, cfg.lk_max_level,
@@ -133,10 +140,19 @@ Status SpeedEstimator::configure(const VisionConfig& cfg) {
     fh = (fh + 1) / 2;
   }
   m.mog_out.create(fh, fw, CV_8UC1);
+  if (!cfg.mog2_opencv) {
+    MixtureConfig mc;
+    mc.history = std::max(1, cfg.mog2_history / cfg.background_update_interval);
+    mc.var_threshold = static_cast<float>(cfg.mog2_var_threshold);
+    mc.detect_shadows = cfg.mog2_detect_shadows;
+    mc.mixtures = cfg.mog2_mixtures;
+    if (m.mixture.configure(fw, fh, mc) != Status::Ok) return m.fail(Status::InvalidArgument, "background model: bad size");
+  }
   m.fg_raw.create(fh, fw, CV_8UC1);
   m.fg_open.create(fh, fw, CV_8UC1);
-  m.fg_small.create(fh, fw, CV_8UC1);
-  m.subsampled.create(fh, fw, CV_8UC1);
+  const bool decimated = cfg.foreground_decimation > 1;  // else these two are not used
+  m.fg_small.create(decimated ? fh : 1, decimated ? fw : 1, CV_8UC1);
+  m.subsampled.create(decimated ? fh : 1, decimated ? fw : 1, CV_8UC1);
   m.fg.create(h, w, CV_8UC1);
   m.detect_mask.create(h, w, CV_8UC1);
   m.detect_mask_eroded.create(h, w, CV_8UC1);
@@ -219,7 +235,7 @@ void SpeedEstimator::reset() {
   Impl& m = *impl_;
   if (!m.configured) return;
   for (std::size_t i = 0; i < m.cfg.max_tracks; ++i) m.tracks[i].active = false;
-  m.mog2->clear();
+  if (m.mog2) m.mog2->clear();  // OpenCV's is a no-op: the background model is kept, as ours
   m.prev_valid = false;
   m.have_prev_t = false;
   m.frames_seen = 0;
