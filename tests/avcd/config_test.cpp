@@ -177,6 +177,12 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"[features]\nnormal_radius_m = 0.3\nfpfh_radius_m = 0.2\n", "features.fpfh_radius_m", 3, "must exceed"},
         BadCase{"[speed]\nfallback_mps = 90\n", "speed.fallback_mps", 2, "outside"},
         BadCase{"[queues]\nscans = 1\n", "queues.scans", 2, "out of range [4, 65536]"},
+        // The lane's hard cases (issue 12 §3): range, type, and FrontEndConfig::validate() via its key.
+        BadCase{"[weather]\nneighbour_beams = 0\n", "weather.neighbour_beams", 2, "out of range [1, 20]"},
+        BadCase{"[weather]\nrepair_outlier_m = far\n", "weather.repair_outlier_m", 2, "not a number"},
+        BadCase{"[standing]\nmax_changed_fraction = 1.5\n", "standing.max_changed_fraction", 2, "out of range"},
+        BadCase{"[companion]\nenabled = perhaps\n", "companion.enabled", 2, "not a boolean"},
+        BadCase{"[companion]\nbin_mm = 5\n", "companion.bin_mm", 2, "did you mean companion.bin_m?"},
         BadCase{"[serial]\nbaut = 9600\n", "serial.baut", 2, "unknown key (did you mean serial.baud?)"},
         BadCase{"[serial]\nbaud = 9600\nbaud = 19200\n", "serial.baud", 3, "set twice (first on line 2)"},
         BadCase{"[serial]\n\n# c\nbaud\n", "", 4, "expected 'key = value'"},

@@ -143,6 +143,7 @@ TEST(HardCases, VehicleStoppedInThePlaneIsOneVehicle) {
   expect_one_each(r, "stopped 35 s", 0.15);  // accumulated-mean registration of a braking vehicle
   EXPECT_EQ(r.stats.background_absorbed, 0u);
   EXPECT_GT(r.stats.scans_stationary, 1000u);
+  for (const Found& f : r.found) EXPECT_FALSE(f.reversed) << "stopped and drove on: not reversed";
   const Session off = run("stop_off", args, [](FrontEndConfig* c) {
     c->background.absorb_scans = 750;
     c->stationary.enabled = false;
@@ -160,9 +161,9 @@ TEST(HardCases, PedestrianBesideAVehicleIsNotAVehicle) {
                   "pedestrian beside", 0.15);
 }
 
-// A vehicle entering the plane by 1.5 m and backing out (every 2nd vehicle): documented
-// behaviour: one vehicle for it (its front seen twice; classify with care, docs/cloud.md), the
-// others unchanged, no vehicle left open.
+// A vehicle entering the plane by 1.5 m and backing out (every 2nd vehicle): one vehicle for it
+// (its front seen twice), flagged `reversed` (reversal.hpp) for at least one of the two; the
+// others unchanged and never flagged, no vehicle left open.
 TEST(HardCases, ReversingVehicleIsOneShortVehicle) {
   const Session r = run("reverse",
                         "--vehicles 4 --no-pedestrians --seed 1209 --reverse-every 2 --reverse-depth-m 1.5 "
@@ -173,13 +174,17 @@ TEST(HardCases, ReversingVehicleIsOneShortVehicle) {
     const int k = best_match(v, r.found);
     ASSERT_GE(k, 0) << "vehicle " << v.at("id");
     const Found& f = r.found[static_cast<std::size_t>(k)];
-    std::printf("  reversing test: %d %s reversing=%d length %.2f m (true %.2f m)\n", v.at("id").get<int>(),
-                v.at("class").get<std::string>().c_str(), v.contains("reversing_depth_m") ? 1 : 0, f.length_m,
-                v.at("length_m").get<double>());
+    std::printf("  reversing test: %d %s reversing=%d flagged=%d length %.2f m (true %.2f m)\n", v.at("id").get<int>(),
+                v.at("class").get<std::string>().c_str(), v.contains("reversing_depth_m") ? 1 : 0, f.reversed ? 1 : 0,
+                f.length_m, v.at("length_m").get<double>());
     if (!v.contains("reversing_depth_m")) {
+      EXPECT_FALSE(f.reversed) << "drove through: vehicle " << v.at("id");
       EXPECT_NEAR(f.length_m, v.at("length_m").get<double>(), 0.1 * v.at("length_m").get<double>());
     }
   }
+  // Recall is not 100 % (docs/results.md: 4 of 5 and 8 of 10 on other seeds): here the van of
+  // vehicle 1 is flagged and the van of vehicle 3 is not (not analysed).
+  EXPECT_GE(r.stats.vehicles_reversed, 1u);
 }
 
 }  // namespace

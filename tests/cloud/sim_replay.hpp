@@ -37,6 +37,7 @@ inline json read_json(const fs::path& p) {
 struct Found {
   std::int64_t t_start_ns, t_end_ns;
   float length_m, height_m, width_m, speed_mps;
+  bool reversed = false;  ///< the front end flagged it as backing out (reversal.hpp)
 };
 
 /// Pushes every B0 telegram into the front end and pops vehicles as they complete; counts heap
@@ -67,7 +68,8 @@ class FrontEndSink final : public hal::RecordingEventSink {
       }
       if (s != Status::Ok) break;
       const VehicleMeasurements& m = v_.measurements;
-      found.push_back({v_.t_start_ns, v_.t_end_ns, m.length_m, m.height_m, m.width_m, m.speed_mps});
+      found.push_back(
+          {v_.t_start_ns, v_.t_end_ns, m.length_m, m.height_m, m.width_m, m.speed_mps, v_.reversal.reversed});
     }
   }
   std::vector<Found> found;

@@ -46,6 +46,8 @@ const char* FrontEndConfig::validate() const {
   if (!(stationary.change_m > 0.f) || !(stationary.max_changed_fraction >= 0.f))
     return "stationary: change_m must be > 0 and max_changed_fraction >= 0";
   if (!(companion.bin_m > 0.f)) return "companion.bin_m must be > 0";
+  if (!(repair.max_pair_gap_m > 0.f) || !(repair.outlier_m > 0.f) || !(repair.temporal_gap_m > 0.f))
+    return "repair: max_pair_gap_m, outlier_m and temporal_gap_m must be > 0 (weather.repair_*)";
   return nullptr;
 }
 

@@ -8,9 +8,11 @@
 
 #include "avc/cloud/companion_filter.hpp"
 #include "avc/cloud/range_calibration.hpp"
+#include "avc/cloud/reversal.hpp"
 #include "avc/cloud/scan_robustness.hpp"
 #include "avc/cloud/scanner_geometry.hpp"
 #include "avc/cloud/stationary.hpp"
+#include "avc/cloud/weather_repair.hpp"
 
 namespace avc::cloud {
 
@@ -166,6 +168,8 @@ struct FrontEndConfig {
   ScanRobustnessConfig robust;  ///< rain, snow, a dirty screen (scan_robustness.hpp)
   StationaryConfig stationary;  ///< vehicles standing in the plane (stationary.hpp)
   CompanionConfig companion;    ///< pedestrians beside a vehicle (companion_filter.hpp)
+  WeatherRepairConfig repair;   ///< particles and dropouts in a vehicle cloud (weather_repair.hpp)
+  ReversalConfig reversal;      ///< a vehicle that backs out of the plane (reversal.hpp)
 
   /// @return nullptr if usable, else a sentence naming the first bad field.
   const char* validate() const;

@@ -90,6 +90,7 @@ struct VehicleDiagnostics {
   bool speed_fallback = false;              ///< the source had no estimate; fallback_speed_mps was used
   bool registration_fallback = false;       ///< IntegrateSamples asked but no samples: mean used
   std::uint32_t points_isolated = 0;        ///< isolated returns dropped (rain, snow: weather_filter)
+  std::uint32_t points_repaired = 0;        ///< weather: particles and dropouts replaced (weather_repair.hpp)
   bool weather_filter = false;              ///< rain or snow was detected: isolated returns dropped
   std::uint32_t points_companion = 0;       ///< points of a pedestrian beside the vehicle, removed
 };
@@ -122,6 +123,7 @@ struct Vehicle {
   VehicleDiagnostics diagnostics;
   AxleMeasurements axles;  ///< axle_detector.hpp (before road removal)
   TrailerMeasurements trailer;
+  ReversalResult reversal;  ///< it stopped in the plane and backed out (reversal.hpp): not a pass
 };
 
 }  // namespace avc::cloud

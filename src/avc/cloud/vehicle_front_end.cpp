@@ -39,7 +39,9 @@ VehicleFrontEnd::VehicleFrontEnd(const FrontEndConfig& cfg)
       beam_first_(cfg.layout.n_beams()),
       beam_last_(cfg.layout.n_beams()),
       beam_count_(cfg.layout.n_beams()),
-      axle_detector_(std::size_t{cfg.capacity.max_scans_per_vehicle} * (100u / cfg.layout.resolution_cdeg)) {
+      axle_detector_(std::size_t{cfg.capacity.max_scans_per_vehicle} * (100u / cfg.layout.resolution_cdeg)),
+      weather_repair_(cfg.layout.n_beams()),
+      reversal_rows_(2 * cfg.layout.n_beams()) {
   AVC_ASSERT(cfg.validate() == nullptr);
   const ScannerTransform tf = make_scanner_transform(cfg.mount);
   origin_ = {static_cast<float>(tf.origin.x), static_cast<float>(tf.origin.y), static_cast<float>(tf.origin.z)};
@@ -80,6 +82,7 @@ VehicleFrontEnd::VehicleFrontEnd(const FrontEndConfig& cfg)
   (void)beam_first_.resize(n_beams_);
   (void)beam_last_.resize(n_beams_);
   (void)beam_count_.resize(n_beams_);
+  (void)reversal_rows_.resize(2 * n_beams_);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -545,12 +548,21 @@ Status VehicleFrontEnd::build(const Slot& slot, const speed::PassSpeed& sp, doub
   out->points.clear();
   out->grid.clear();
   std::uint32_t cropped = 0, dropped = 0, isolated = 0;
-  for (std::size_t s = 0; s < rows; ++s) {
+  const auto decode_row = [&](std::size_t s, std::span<float> r_m) {
     const std::uint16_t* row = slot.raw.data() + s * n_beams_;
-    const lms200::Units units = slot.units[s];
+    for (std::size_t b = 0; b < n_beams_; ++b) r_m[b] = decode_range_m(row[b], slot.units[s], cfg_.range);
+  };
+  const bool repair = slot.weather && cfg_.repair.enabled;  // rain, snow (weather_repair.hpp)
+  if (repair) weather_repair_.start(rows);
+  for (std::size_t s = 0; s < rows; ++s) {
     const float dx = -offsets_[s];
     const float v_row = row_speed_[s];
-    for (std::size_t b = 0; b < n_beams_; ++b) row_ranges_[b] = decode_range_m(row[b], units, cfg_.range);
+    if (repair) {
+      const std::span<const float> fixed = weather_repair_.row(cfg_.repair, s, decode_row);
+      std::copy(fixed.begin(), fixed.end(), row_ranges_.begin());
+    } else {
+      decode_row(s, row_ranges_.span());
+    }
     for (std::size_t b = 0; b < n_beams_; ++b) {
       const float r = row_ranges_[b];
       if (!std::isfinite(r)) continue;
@@ -573,9 +585,20 @@ Status VehicleFrontEnd::build(const Slot& slot, const speed::PassSpeed& sp, doub
       (void)out->grid.push_back({static_cast<std::uint16_t>(s), static_cast<std::uint16_t>(b)});
     }
   }
+  std::size_t flip = 0;  // a vehicle that backed out (reversal.hpp): two rows at a time
+  out->reversal = detect_reversal(
+      cfg_.reversal, rows, slot.background_m.span(), cfg_.background.foreground_threshold_m, [&](std::size_t s) {
+        const std::span<float> buf(reversal_rows_.data() + (flip++ % 2) * n_beams_, n_beams_);
+        decode_row(s, buf);
+        return std::span<const float>(buf);
+      });
+  if (out->reversal.reversed) ++stats_.vehicles_reversed;
   out->diagnostics.points_cropped = cropped;
   out->diagnostics.points_isolated = isolated;
   out->diagnostics.weather_filter = slot.weather;
+  if (repair)
+    out->diagnostics.points_repaired =
+        weather_repair_.counts().particles + weather_repair_.counts().dropouts + weather_repair_.counts().transient;
   out->diagnostics.points_dropped = dropped;
   stats_.points_dropped += dropped;
 

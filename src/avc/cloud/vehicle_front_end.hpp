@@ -28,6 +28,7 @@
 #include "avc/cloud/road_plane.hpp"
 #include "avc/cloud/stationary.hpp"
 #include "avc/cloud/vehicle.hpp"
+#include "avc/cloud/weather_repair.hpp"
 #include "avc/common/fixed_vector.hpp"
 #include "avc/common/status.hpp"
 #include "avc/lms200/telegram.hpp"
@@ -46,6 +47,7 @@ struct FrontEndStats {
   std::uint64_t beams_too_far = 0;            ///< beyond the distance filter
   std::uint64_t occupied_scans = 0;           ///< scans with >= min_foreground_beams foreground beams
   std::uint64_t beams_isolated = 0;           ///< foreground beams without a neighbour: ignored (rain)
+  std::uint64_t vehicles_reversed = 0;        ///< vehicles that backed out of the plane (reversal.hpp)
   std::uint64_t vehicles_with_companion = 0;  ///< vehicles a pedestrian's points were removed from
   std::uint64_t scans_stationary = 0;         ///< scans of a standing vehicle not stored (stationary.hpp)
   std::uint64_t candidates_discarded = 0;     ///< starts that did not last start_scans (noise)
@@ -238,6 +240,8 @@ class VehicleFrontEnd {
   FixedVector<float> beam_first_, beam_last_;
   FixedVector<std::uint32_t> beam_count_;
   AxleDetector axle_detector_;
+  WeatherRowRepair weather_repair_;   ///< build(): rain and snow (weather_repair.hpp)
+  FixedVector<float> reversal_rows_;  ///< build(): two decoded rows (reversal.hpp)
 
   FrontEndStats stats_;
   RejectedPass last_rejected_;

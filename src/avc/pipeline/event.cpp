@@ -108,6 +108,10 @@ void write_axles(Writer& w, const Event& e) {
   w.number(e.trailer_length_m, 3);
   w.key("trailer_axles");
   w.uinteger(e.trailer_axles);
+  if (e.reversed) {  // issue 12 §3: only when true, so that other events keep their bytes
+    w.key("reversed");
+    w.raw("true");
+  }
   w.key("toll_class");
   if (e.toll_scheme.length == 0)
     w.raw("null");

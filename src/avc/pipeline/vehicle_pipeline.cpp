@@ -143,6 +143,7 @@ Status VehiclePipeline::next_event(const speed::PassSpeed* answer, Event* out) {
   out->truncated = v.diagnostics.truncated || v.diagnostics.points_dropped > 0;
   copy_axles(v.axles, out);
   copy_trailer(v.trailer, out);
+  out->reversed = v.reversal.reversed;  // backed out of the plane (reversal.hpp)
   out->head = model_ != nullptr ? model::to_string(head_) : "none";
   out->model_id = model_ != nullptr ? model_->model_id() : "";
   if (v.speed_kind != speed::SpeedSourceKind::Camera && v.speed_kind != speed::SpeedSourceKind::Truth)

@@ -361,8 +361,9 @@ ConfigKey key_named(std::string sec, std::string name, std::string doc, T& f,
   return k;
 }
 
-const char* const kSections[] = {"serial", "scanner", "lane",   "front_end", "features", "model",  "camera", "speed",
-                                 "gpio",   "events",  "status", "queues",    "record",   "uplink", "toll"};
+const char* const kSections[] = {"serial", "scanner", "lane", "front_end", "features", "model",
+                                 "camera", "speed",   "gpio", "events",    "status",   "queues",
+                                 "record", "uplink",  "toll", "weather",   "standing", "companion"};
 
 using LineMap = std::map<std::string, int>;
 
@@ -400,6 +401,10 @@ void validate_impl(const AvcdConfig& c, const std::string& source, const LineMap
     std::string key = key_for_message(scratch, "front_end", msg);
     if (key == "front_end") key = key_for_message(scratch, "scanner", msg);
     if (key == "scanner") key = key_for_message(scratch, "lane", msg);
+    for (const char* hard : {"weather", "standing", "companion"}) {  // the hard cases' own sections
+      const std::string k2 = key.find('.') == std::string::npos ? key_for_message(scratch, hard, msg) : key;
+      if (k2.find('.') != std::string::npos) key = k2;
+    }
     err(key, "", msg);
   }
   if (c.front_end.segmenter.start_scans > c.front_end.capacity.max_scans_per_vehicle)
@@ -494,6 +499,97 @@ std::string ConfigError::to_string() const {
   if (!key.empty()) s += key + (value.empty() ? std::string() : " = '" + value + "'") + ": ";
   s += reason;
   return s;
+}
+
+/// [weather], [standing], [companion]: the front end's rules for the lane's hard cases
+/// (docs/cloud.md, "The lane's hard cases"; docs/avcd.md lists them).
+void add_hard_case_keys(std::vector<ConfigKey>& k, avc::cloud::FrontEndConfig& fe) {
+  auto& w = fe.robust;
+  auto& rp = fe.repair;
+  k.push_back(key_bool("weather", "drop_isolated",
+                       "a foreground beam without a foreground neighbour is ignored (a raindrop, a snowflake)",
+                       w.drop_isolated));
+  k.push_back(key_int("weather", "neighbour_beams", "beams", "how many beams either side count as neighbours",
+                      w.neighbour_beams, 1, 20));
+  k.push_back(key_real("weather", "max_range_gap_m", "m", "a neighbour's range must be this close", w.max_range_gap_m,
+                       0.01, 2.0));
+  k.push_back(key_bool("weather", "adapt_clear",
+                       "scale front_end.clear_fraction by the road visibility measured on idle scans", w.adapt_clear));
+  k.push_back(key_real("weather", "visibility_reference", "", "road visibility at or above which nothing is scaled",
+                       w.visibility_reference, 0.05, 1.0));
+  k.push_back(key_real("weather", "visibility_rate", "", "weight of an idle scan in the visibility's running mean",
+                       w.visibility_rate, 0.0, 1.0));
+  k.push_back(key_real("weather", "min_clear_fraction", "", "the scaled clear fraction never goes below this",
+                       w.min_clear_fraction, 0.0, 1.0));
+  k.push_back(key_real("weather", "isolated_per_scan", "beams",
+                       "idle scans averaging this many isolated beams mean rain or snow: vehicles then get the "
+                       "cloud filter and repair; 0 always",
+                       w.weather_isolated_per_scan, 0.0, 1000.0));
+  k.push_back(key_int("weather", "cloud_min_neighbours", "beams",
+                      "in weather, a cloud point needs this many neighbours (within neighbour_beams)",
+                      w.cloud_min_neighbours, 0, 40));
+  k.push_back(
+      key_bool("weather", "repair",
+               "in weather, replace a vehicle's particle returns (and, with repair_dropouts, its dropouts) by the "
+               "surface around them, and drop returns seen in one scan only",
+               rp.enabled));
+  k.push_back(key_real("weather", "repair_pair_gap_m", "m",
+                       "the two cells either side of a cell (beams or scans) must agree within this", rp.max_pair_gap_m,
+                       0.001, 1.0));
+  k.push_back(key_real("weather", "repair_outlier_m", "m",
+                       "a cell nearer than their mean by more than this is a particle", rp.outlier_m, 0.001, 2.0));
+  k.push_back(key_bool("weather", "repair_dropouts", "an invalid cell between two such cells takes their mean",
+                       rp.fill_dropouts));
+  k.push_back(key_int("weather", "repair_temporal_beams", "beams",
+                      "in weather, a return not seen again within this many beams in the scan before or after is "
+                      "dropped (a particle); 0 off",
+                      rp.temporal_beams, 0, 20));
+  k.push_back(
+      key_real("weather", "repair_temporal_gap_m", "m", "... within this range of it", rp.temporal_gap_m, 0.001, 2.0));
+  auto& rv = fe.reversal;
+  k.push_back(key_bool("standing", "reversal",
+                       "flag a vehicle that stops in the plane and backs out (event \"reversed\": true)", rv.enabled));
+  k.push_back(key_int("standing", "reversal_stop_scans", "scans", "rows standing still that make a stop",
+                      rv.min_stop_scans, 1, 10000));
+  k.push_back(key_real("standing", "reversal_match_m", "m",
+                       "rows after the stop must match rows before it within this mean distance", rv.max_match_m, 0.001,
+                       1.0));
+  k.push_back(key_real("standing", "reversal_correlation", "",
+                       "... in the reverse order: correlation of their order at most this", rv.max_rank_correlation,
+                       -1.0, 1.0));
+  auto& st = fe.stationary;
+  k.push_back(key_bool("standing", "enabled",
+                       "hold absorption and skip repeated scans of a vehicle standing in "
+                       "the plane",
+                       st.enabled));
+  k.push_back(key_real("standing", "change_m", "m", "a beam moved when its range changed more than this", st.change_m,
+                       0.001, 1.0));
+  k.push_back(key_real("standing", "max_changed_fraction", "", "a scan is static with at most this share moved",
+                       st.max_changed_fraction, 0.0, 1.0));
+  k.push_back(key_int("standing", "keep_scans", "scans", "static scans stored before the rest are skipped",
+                      st.keep_scans, 1, 100000000));
+  k.push_back(key_int("standing", "end_scans", "scans", "consecutive moved scans that end a static run", st.end_scans,
+                      1, 100000));
+  k.push_back(key_int("standing", "max_hold_scans", "scans", "absorption held at most this long while static",
+                      st.max_hold_scans, 0, 100000000));
+  k.push_back(key_int("standing", "min_moving_scans", "scans",
+                      "absorption is held only for an object that moved this many scans before it stood",
+                      st.min_moving_scans, 0, 100000));
+  auto& cp = fe.companion;
+  k.push_back(
+      key_bool("companion", "enabled", "remove a pedestrian's or cyclist's points beside a vehicle", cp.enabled));
+  k.push_back(key_real("companion", "bin_m", "m", "histogram bin across the lane", cp.bin_m, 0.01, 1.0));
+  k.push_back(key_int("companion", "min_bin_points", "points", "bins with fewer points count as empty",
+                      cp.min_bin_points, 1, 100000));
+  k.push_back(
+      key_real("companion", "min_gap_m", "m", "empty width between two objects side by side", cp.min_gap_m, 0.0, 5.0));
+  k.push_back(key_real("companion", "max_width_m", "m", "a companion is at most this wide", cp.max_width_m, 0.0, 5.0));
+  k.push_back(
+      key_real("companion", "max_share", "", "and holds at most this share of the points", cp.max_share, 0.0, 1.0));
+  k.push_back(
+      key_real("companion", "edge_zone_m", "m", "and lies within this of a lane edge", cp.edge_zone_m, 0.0, 5.0));
+  k.push_back(key_real("companion", "max_scan_share", "", "or spans at most this share of the body's scans",
+                       cp.max_scan_share, 0.0, 1.0));
 }
 
 std::vector<ConfigKey> config_keys(AvcdConfig& c) {
@@ -643,6 +739,7 @@ std::vector<ConfigKey> config_keys(AvcdConfig& c) {
   k.push_back(key_int("front_end", "max_pending_vehicles", "vehicles",
                       "completed vehicles waiting for classification; more are dropped (counted)",
                       fe.capacity.max_pending_vehicles, 1, 64));
+  add_hard_case_keys(k, fe);
   // [features] (recorded in the model: a different value refuses the model)
   k.push_back(key_named("features", "normal_method", "pca-radius (PCL NormalEstimation), pca-organised, integral-image",
                         ft.normals.method,
