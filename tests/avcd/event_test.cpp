@@ -194,6 +194,7 @@ TEST(EventJson, LongestEventFitsTheDocumentedMaximum) {
   for (auto& p : e.axle_positions_m) p = -9.9e14f;
   e.height_over_first_axle_m = e.trailer_length_m = -9.9e14f;
   e.trailer = false;
+  e.reversed = true;  // the optional key (issue 12 §3) counts too
   e.toll_class = std::string(100, '\x01');
   e.toll_scheme = std::string(100, '\x01');
   char buf[kMaxEventJsonBytes];
@@ -232,6 +233,11 @@ TEST(EventJson, AxlesTrailerAndTollClass) {
   const std::string s(buf, format_event_json(e, buf));
   EXPECT_LT(s.find("\"truncated\""), s.find("\"axles\""));
   EXPECT_LT(s.find("\"axles\""), s.find("\"toll_scheme\""));
+  // "reversed" only for a vehicle that backed out of the plane (other events keep their bytes).
+  EXPECT_FALSE(j.contains("reversed"));
+  e.reversed = true;
+  j = nlohmann::json::parse(std::string(buf, format_event_json(e, buf)));
+  EXPECT_TRUE(j.at("reversed").get<bool>());
 }
 
 TEST(EventJson, NoHeapAllocation) {

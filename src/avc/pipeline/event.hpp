@@ -79,9 +79,9 @@ struct Event {
   bool trailer = false;  ///< a trailer was towed (one event with its towing vehicle)
   float trailer_length_m = std::numeric_limits<float>::quiet_NaN();  ///< the trailer's own length (m)
   std::uint8_t trailer_axles = 0;                                    ///< the trailer's axles (included in `axles`)
-  bool reversed = false;  ///< it stopped in the scan plane and backed out: not a pass (written only when true)
-  FixedString<16> toll_class;                                        ///< the toll scheme's class ("" without a scheme)
-  FixedString<24> toll_scheme;                                       ///< the scheme's name ("" without a scheme)
+  bool reversed = false;        ///< it stopped in the scan plane and backed out: not a pass (written only when true)
+  FixedString<16> toll_class;   ///< the toll scheme's class ("" without a scheme)
+  FixedString<24> toll_scheme;  ///< the scheme's name ("" without a scheme)
   /// Position in the lane's event stream: +1 per event, kept across restarts (avcd recovers it
   /// from its event log); the uplink's resume point and the collector's key (docs/fleet.md).
   std::uint64_t seq = 0;
@@ -95,7 +95,8 @@ inline constexpr std::size_t kMaxEventJsonBytes = 1920;
 /// Keys, in this order: id, class, best_guess, confidence, scores {bike..suv}, head, model_id,
 /// speed_mps, speed_source, speed_quality {samples, spread_mps, coverage}, length_m, width_m, height_m, t_start_s,
 /// t_end_s, latency_ms, compute_ms, scans, points, truncated, axles, axle_positions_m [..], raised_axles,
-/// height_over_first_axle_m, trailer, trailer_length_m, trailer_axles, toll_class, toll_scheme,
+/// height_over_first_axle_m, trailer, trailer_length_m, trailer_axles, reversed (only when true),
+/// toll_class, toll_scheme,
 /// seq (toll_* are null without a scheme). class is "unknown" for a rejected vehicle (confidence
 /// below the reject threshold) while best_guess names the classifier's winner; both are
 /// "unknown" when there was no decision. Non-finite numbers become null; strings are JSON-escaped. No heap, locale-free
