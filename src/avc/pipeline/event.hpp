@@ -79,9 +79,10 @@ struct Event {
   bool trailer = false;  ///< a trailer was towed (one event with its towing vehicle)
   float trailer_length_m = std::numeric_limits<float>::quiet_NaN();  ///< the trailer's own length (m)
   std::uint8_t trailer_axles = 0;                                    ///< the trailer's axles (included in `axles`)
-  bool reversed = false;        ///< it stopped in the scan plane and backed out: not a pass (written only when true)
-  FixedString<16> toll_class;   ///< the toll scheme's class ("" without a scheme)
-  FixedString<24> toll_scheme;  ///< the scheme's name ("" without a scheme)
+  FixedString<16> toll_class;                                        ///< the toll scheme's class ("" without a scheme)
+  FixedString<24> toll_scheme;                                       ///< the scheme's name ("" without a scheme)
+
+  bool reversed = false;  ///< it stopped in the scan plane and backed out: not a pass (written only when true)
   /// Position in the lane's event stream: +1 per event, kept across restarts (avcd recovers it
   /// from its event log); the uplink's resume point and the collector's key (docs/fleet.md).
   std::uint64_t seq = 0;
