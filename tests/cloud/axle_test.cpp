@@ -94,6 +94,35 @@ TEST(AxleProfile, MoreThanTwelveAxlesAreCountedAndFlagged) {
   EXPECT_NEAR(m.positions_m[kMaxAxles - 1], w[kMaxAxles - 1], 0.03);
 }
 
+// One cross-section of a low car between its wheels, as the scanner (y = 0, z = 2.75) sees it:
+// the sill's face at y = 1.9 from 0.15 m up, a mixed pixel 0.065 m beyond the sill's edge at
+// 0.07 m (the footprint half on the edge, half on the road), and the road behind. Cause of the
+// phantom axles between the wheels of low cars at 20-55 km/h (design seeds 9431-9432, 17 of 25
+// wrong counts): with a 0.1 m confirmation band the mixed pixel, "confirmed" by the sill's
+// return, was the wall's lowest point, and no beam could pass under it.
+TEST(AxleSectionRecord, SillEdgeMixedPixelIsNotTheWallsLowestPoint) {
+  const std::vector<PointXYZ> p = {
+      {0.f, 2.03f, 0.0f},    // beam 0: road, passed under the sill (crossing its plane 0.18 m up...
+      {0.f, 2.005f, 0.0f},   // beam 1: road (... and 0.07 m up)
+      {0.f, 1.965f, 0.07f},  // beam 2: the mixed pixel
+      {0.f, 1.90f, 0.16f},   // beam 3: the sill's face
+      {0.f, 1.90f, 0.26f},   // beam 4
+      {0.f, 1.90f, 0.36f}};  // beam 5
+  std::vector<GridIndex> g;
+  for (std::uint16_t b = 0; b < p.size(); ++b) g.push_back({0, b});
+  AxleDetector det(16);
+  AxleMeasurements m;
+  det.detect(AxleConfig{}, p, g, 1, RoadPlane{}, PointXYZ{0.f, 0.f, 2.75f}, &m);
+  ASSERT_EQ(det.sections().size(), 1u);
+  EXPECT_NEAR(det.sections()[0].low_m, 0.16f, 1e-4f);  // the sill, not the mixed pixel (0.07)
+  EXPECT_GE(det.sections()[0].gap_m, 0.f);             // beams passed under it
+  // The old band (0.1 m) takes the mixed pixel: this is what the test guards against.
+  AxleConfig wide;
+  wide.confirm_max_dy_m = 0.1f;
+  det.detect(wide, p, g, 1, RoadPlane{}, PointXYZ{0.f, 0.f, 2.75f}, &m);
+  EXPECT_NEAR(det.sections()[0].low_m, 0.07f, 1e-4f);
+}
+
 // -------------------------------------------------------------------------------------------
 // Front end passes.
 

@@ -16,7 +16,9 @@ void AxleDetector::set_sections(std::span<const AxleSection> s) {
 namespace {
 
 /// True when a beam next to point i in its turn (beam ± turns) also returned from above the road
-/// within 0.1 m across and 0.25 m up of it.
+/// within confirm_max_dy_m across and 0.25 m up of it: a surface facing the scanner (a tyre's
+/// face), not a mixed pixel between a sill's edge and the road behind it (which lies ~0.1 m
+/// beyond the sill's return in y: issue 12 §1, the phantom axles between low cars' wheels).
 bool confirmed(const AxleConfig& cfg, std::span<const PointXYZ> points, std::span<const GridIndex> grid,
                std::size_t begin, std::size_t end, std::size_t i, std::size_t turns, const RoadPlane& road) {
   const int b = grid[i].beam;
@@ -25,7 +27,7 @@ bool confirmed(const AxleConfig& cfg, std::span<const PointXYZ> points, std::spa
     const int d = static_cast<int>(grid[j].beam) - b;
     if (d != static_cast<int>(turns) && d != -static_cast<int>(turns)) continue;
     const float hj = road.height(points[j]);
-    if (hj > cfg.road_band_m && std::fabs(points[j].y - points[i].y) < 0.1f && hj - h < 0.25f) return true;
+    if (hj > cfg.road_band_m && std::fabs(points[j].y - points[i].y) < cfg.confirm_max_dy_m && hj - h < 0.25f) return true;
   }
   return false;
 }

@@ -113,6 +113,8 @@ struct AxleConfig {
   float side_max_height_m = 1.2f;      ///< the near-side wall is found among returns up to this height (m)
   float wall_band_m = 0.25f;           ///< returns within this of the nearest one (in y) are the wall (m)
   float under_margin_m = 0.015f;       ///< a return this far beyond the wall's lowest point passed under it (m)
+  float confirm_max_dy_m = 0.05f;      ///< the wall's lowest return needs a beam neighbour this close
+                                       ///< across (m): 0.1 took sill-edge mixed pixels for tyres
   float contact_max_height_m = 0.19f;  ///< lowest wall return of a wheel on the road: at most this (m)
   float combine_m = 0.07f;             ///< cross-sections this close along the lane are judged together (m)
   float merge_gap_m = 0.2f;            ///< wheel runs closer than this are one axle (m)
