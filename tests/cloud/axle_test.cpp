@@ -85,6 +85,17 @@ TEST(AxleProfile, IsolatedSectionsWithoutBeamsUnderAreNoAxle) {
   EXPECT_EQ(run_profile(s).axles, 2);
 }
 
+TEST(AxleProfile, WheelsWithNoCrossSectionBetweenAreTwoAxles) {
+  // Under a semitrailer's high floor nothing returns below side_max_height_m between the wheels:
+  // no record there. The two wheels' runs were joined into one axle across the 8 m.
+  std::vector<AxleSection> s;
+  for (const AxleSection& a : profile(16.0, 0.05, {5.0, 13.3}, {}))
+    if (a.gap_m < 0.f) s.push_back(a);  // only the wheels' records
+  const AxleMeasurements m = run_profile(s);
+  ASSERT_EQ(m.axles, 2);
+  EXPECT_NEAR(m.positions_m[1], 13.3, 0.03);
+}
+
 TEST(AxleProfile, MoreThanTwelveAxlesAreCountedAndFlagged) {
   std::vector<double> w;
   for (int i = 0; i < 14; ++i) w.push_back(1.0 + 1.3 * i);
@@ -294,6 +305,103 @@ TEST(Trailer, OneEventWithItsTrailerTailgatersNeverJoined) {
         EXPECT_EQ(t.axles, 3) << kmh << " " << gap;
       }
     }
+  }
+}
+
+}  // namespace
+}  // namespace avc::cloud
+
+// -------------------------------------------------------------------------------------------
+// Tractor + semitrailer (trailer_detector.cpp find_semitrailer): no tow bar, the semitrailer's
+// floor rides on the fifth wheel behind a tall cab. Before it, such a combination never got the
+// trailer flag (issue 12 §2; docs/results.md, 9401-9403: "a tractor+semitrailer never gets the
+// trailer flag"). A rigid truck whose box rides as high behind its cab is no semitrailer.
+
+namespace avc::cloud {
+namespace {
+
+struct SemiResult {
+  std::size_t vehicles = 0;
+  bool trailer = false, semitrailer = false;
+  float trailer_length_m = 0.f, length_m = 0.f;
+  int trailer_axles = 0, axles = 0;
+};
+
+/// A tractor (cab 0-2.2 m, 0.55-3.2 m up; chassis rails 0.85-1.1 m up to 6.4 m) with a 13 m
+/// semitrailer from `s0` (floor 1.25 m, top 3.9 m) and near-side wheels at 1.4 and 5.0 m
+/// (tractor) and 13.3, 14.6 m (semitrailer); or (semi = false) a rigid truck: the same cab and a
+/// 6.5 m box from 2.5 m, floor 1.1 m, wheels at 1.4 and 6.6 m.
+SemiResult drive_semi(double v_mps, bool semi, double s0 = 3.1) {
+  const double y0 = 1.9, te = 1.0;
+  std::vector<test::Box> parts = {{-2.2, 0.0, y0, y0 + 2.4, 0.55, 3.2},  // cab, two chassis rails
+                                  {-6.4, -2.2, y0 + 0.7, y0 + 0.78, 0.85, 1.1},
+                                  {-6.4, -2.2, y0 + 1.62, y0 + 1.7, 0.85, 1.1}};
+  std::vector<double> wheels;
+  double L = 0.0;
+  if (semi) {
+    parts.push_back({-s0 - 13.0, -s0, y0 - 0.05, y0 + 2.45, 1.25, 3.9});
+    wheels = {1.4, 5.0, 13.3, 14.6};
+    L = s0 + 13.0;
+  } else {
+    parts.push_back({-9.0, -2.5, y0 - 0.05, y0 + 2.45, 1.1, 3.6});
+    wheels = {1.4, 6.6};
+    L = 9.0;
+  }
+  for (double a : wheels) parts.push_back({-a - 0.3, -a + 0.3, y0 + 0.02, y0 + 0.3, 0.0, 0.65});
+  test::SceneConfig sc;
+  sc.noise_sigma_m = 0.01;
+  test::SyntheticScene scene(sc);
+  scene.objects.push_back({parts, test::motion(te, v_mps)});
+  const double t_end = te + (L + 2.0) / v_mps + 1.0;
+  const test::ScanStream st =
+      test::make_stream(scene, kPhase, kPeriod, static_cast<std::size_t>(std::ceil((t_end - kPhase) / kPeriod)));
+  VehicleFrontEnd fe(FrontEndConfig{});
+  speed::ConstantSpeedSource src(static_cast<float>(v_mps));
+  Vehicle v(fe.config().capacity);
+  SemiResult r;
+  const auto take = [&] {
+    while (fe.pop_vehicle(src, &v) == Status::Ok) {
+      ++r.vehicles;
+      r.trailer = v.trailer.present;
+      r.semitrailer = v.trailer.semitrailer;
+      r.trailer_length_m = v.trailer.length_m;
+      r.trailer_axles = v.trailer.axles;
+      r.axles = v.axles.axles;
+      r.length_m = v.measurements.length_m;
+    }
+  };
+  for (std::size_t k = 0; k < st.scans.size(); ++k) {
+    EXPECT_EQ(fe.push_scan(st.scans[k], st.t_ns[k]), Status::Ok);
+    take();
+  }
+  fe.flush();
+  take();
+  return r;
+}
+
+TEST(Trailer, TractorSemitrailerIsOneEventWithItsTrailer) {
+  for (double kmh : {5.0, 20.0, 40.0, 60.0}) {
+    for (double s0 : {2.4, 3.1}) {  // a 0.2 m and a 0.9 m gap behind the cab
+      const SemiResult r = drive_semi(kmh / 3.6, true, s0);
+      std::printf("%2.0f km/h, semitrailer from %.1f m: %zu vehicle(s), trailer %d (semi %d), %.2f m, %d of %d axles\n",
+                  kmh, s0, r.vehicles, r.trailer, r.semitrailer, r.trailer_length_m, r.trailer_axles, r.axles);
+      ASSERT_EQ(r.vehicles, 1u) << kmh << " " << s0;
+      EXPECT_TRUE(r.trailer) << kmh << " " << s0;
+      EXPECT_TRUE(r.semitrailer) << kmh << " " << s0;
+      EXPECT_NEAR(r.trailer_length_m, 13.0, 0.6) << kmh << " " << s0;
+      EXPECT_EQ(r.axles, 4) << kmh << " " << s0;
+      EXPECT_EQ(r.trailer_axles, 2) << kmh << " " << s0;
+      EXPECT_NEAR(r.length_m, s0 + 13.0, 0.6) << kmh << " " << s0;  // the whole combination
+    }
+  }
+}
+
+TEST(Trailer, RigidTruckBoxIsNoSemitrailer) {
+  for (double kmh : {5.0, 30.0, 60.0}) {
+    const SemiResult r = drive_semi(kmh / 3.6, false);
+    ASSERT_EQ(r.vehicles, 1u) << kmh;
+    EXPECT_FALSE(r.trailer) << kmh;
+    EXPECT_EQ(r.axles, 2) << kmh;
   }
 }
 

@@ -163,13 +163,12 @@ void AxleDetector::find_axles(const AxleConfig& cfg, float front_x_m, AxleMeasur
     float x1 = x0;
     std::size_t j = i + 1;
     while (j < n) {
+      if (x1 - s[j].x_m >= cfg.merge_gap_m) break;  // (no cross-section in between: a high floor)
       if (contact_[j]) {
         x1 = s[j].x_m;
         ++j;
-      } else if (x1 - s[j].x_m < cfg.merge_gap_m) {
-        ++j;  // a short interruption: look further
       } else {
-        break;
+        ++j;  // a short interruption: look further
       }
     }
     add_axle(front_x_m - 0.5f * (x0 + x1), cfg.min_spacing_m, out->positions_m, &out->axles, &out->truncated);

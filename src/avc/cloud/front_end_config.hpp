@@ -138,6 +138,14 @@ struct TrailerConfig {
   float max_gap_m = 2.5f;
   float min_front_m = 2.0f;    ///< the towing vehicle is at least this long (m)
   float min_trailer_m = 1.0f;  ///< the trailer is at least this long (m)
+  // Tractor + semitrailer (no tow bar; trailer_detector.cpp find_semitrailer):
+  bool semitrailers = true;
+  float semi_cab_min_height_m = 2.2f;  ///< cab rows reach at least this high (m) ...
+  float semi_min_cab_m = 0.5f;         ///< ... over at least this length (m)
+  float semi_gap_max_height_m = 1.5f;  ///< rows between cab and semitrailer (chassis, fifth wheel) stay below (m)
+  float semi_rise_m = 0.2f;            ///< the semitrailer's front rises this far above them (m)
+  float semi_floor_min_m = 0.9f;       ///< no gap seen: the semitrailer's first row has nothing lower (m)
+  float semi_min_trailer_m = 8.0f;     ///< the semitrailer is at least this long (a rigid truck's box is shorter) (m)
 };
 
 /// Start-up sizes. Exceeding any is counted and flagged, never written past. The defaults are

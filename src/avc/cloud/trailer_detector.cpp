@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <limits>
+#include <cstdio>
+#include <cstdlib>
 
 namespace avc::cloud {
 namespace {
@@ -12,6 +14,8 @@ struct Row {
   float x_hi = 0.f, x_lo = 0.f;
   bool bar = false;   ///< a few low returns close together
   bool body = false;  ///< enough returns to be the vehicle or the trailer
+  float bot_m = 0.f;  ///< lowest and highest return above the road (m)
+  float top_m = 0.f;
 };
 
 /// The points of mirror turn `turn` of the scan starting at `begin` (turns interleave by beam).
@@ -33,6 +37,8 @@ Row read_row(const TrailerConfig& cfg, std::span<const PointXYZ> p, std::span<co
     r.x_hi = std::max(r.x_hi, q.x);
     r.x_lo = std::min(r.x_lo, q.x);
     const float h = road.height(q);
+    r.top_m = std::max(r.top_m, h);
+    r.bot_m = n == 1 ? h : std::min(r.bot_m, h);
     if (h < cfg.bar_min_height_m) continue;  // mixed pixels between the bar and the road
     low = low && h <= cfg.bar_max_height_m;
     ++on_bar;
@@ -42,6 +48,56 @@ Row read_row(const TrailerConfig& cfg, std::span<const PointXYZ> p, std::span<co
   r.bar = n <= cfg.max_bar_points && on_bar > 0 && low && y_hi - y_lo <= cfg.bar_max_width_m;
   r.body = static_cast<float>(n) >= cfg.min_body_points;
   return r;
+}
+
+/// A tractor + semitrailer (no tow bar): at least semi_min_cab_m of a tall cab, then either rows
+/// of chassis and fifth wheel only (all below semi_gap_max_height_m) and a row reaching
+/// semi_rise_m above them, or (no visible gap) a row whose lowest return is at least
+/// semi_floor_min_m up (the semitrailer's floor, nothing under its front): the semitrailer's
+/// front, with at least semi_min_trailer_m of vehicle behind it. A rigid truck's box behind its
+/// cab is shorter than semi_min_trailer_m.
+TrailerFound find_semitrailer(const TrailerConfig& cfg, std::span<const PointXYZ> p, std::span<const GridIndex> g,
+                              const RoadPlane& road, std::size_t turns, float front, float rear) {
+  TrailerFound out;
+  float cab_lo = front;  // rearmost x of the cab rows
+  float gap_top = -1.f;  // highest return of the rows between cab and semitrailer; -1: none yet
+  bool cab = false;
+  std::size_t i = 0, k = 0;
+  while (i < p.size()) {
+    const Row r = read_row(cfg, p, g, road, i, turns, k);
+    if (++k == turns) {
+      k = 0;
+      i = r.end;
+    }
+    if (r.x_hi < r.x_lo) continue;
+    if (!cab || front - cab_lo < cfg.semi_min_cab_m) {  // the cab
+      if (r.top_m >= cfg.semi_cab_min_height_m) {
+        cab = true;
+        cab_lo = std::min(cab_lo, r.x_lo);
+      } else if (cab) {
+        return out;
+      }
+      continue;
+    }
+    if (gap_top < 0.f && r.top_m >= cfg.semi_cab_min_height_m && r.bot_m < cfg.semi_floor_min_m) {
+      cab_lo = std::min(cab_lo, r.x_lo);  // more cab
+      continue;
+    }
+    if (r.top_m <= cfg.semi_gap_max_height_m) {  // chassis rails and fifth wheel
+      gap_top = std::max(gap_top, r.top_m);
+      continue;
+    }
+    // The semitrailer's front: its floor right behind the cab, or high above the fifth wheel.
+    const bool front_row = gap_top < 0.f ? r.bot_m >= cfg.semi_floor_min_m : r.top_m >= gap_top + cfg.semi_rise_m;
+    if (!front_row || r.x_hi - rear < cfg.semi_min_trailer_m || cab_lo - r.x_hi > cfg.max_gap_m) return out;
+    out.present = out.semitrailer = true;
+    out.towing_points = p.size();  // the combination is measured and classified as one body
+    out.gap_front_m = front - cab_lo;
+    out.gap_end_m = front - std::min(r.x_hi, cab_lo);
+    out.trailer_length_m = r.x_hi - rear;
+    return out;
+  }
+  return out;
 }
 
 }  // namespace
@@ -104,6 +160,7 @@ TrailerFound find_trailer(const TrailerConfig& cfg, std::span<const PointXYZ> po
       return out;
     }
   }
+  if (cfg.semitrailers) return find_semitrailer(cfg, points, grid, road, turns, front, rear);
   return out;
 }
 
@@ -113,8 +170,12 @@ void apply_trailer(const TrailerFound& t, Vehicle* v) {
   v->trailer.present = true;
   v->trailer.length_m = t.trailer_length_m;
   v->trailer.gap_m = t.gap_end_m - t.gap_front_m;
+  v->trailer.semitrailer = t.semitrailer;
+  // A semitrailer's front rides on the tractor's drive axles: its own axles are those behind
+  // its middle.
+  const float from_m = t.semitrailer ? t.gap_end_m + 0.5f * t.trailer_length_m : t.gap_front_m;
   for (std::size_t i = 0; i < v->axles.axles && i < kMaxAxles; ++i)
-    if (v->axles.positions_m[i] > t.gap_front_m) ++v->trailer.axles;
+    if (v->axles.positions_m[i] > from_m) ++v->trailer.axles;
   (void)v->points.resize(t.towing_points);
   (void)v->grid.resize(t.towing_points);
 }

@@ -3,7 +3,9 @@
 // from looking empty or clear. This finds that gap in the registered cloud: scans with only a few
 // low returns close together (the bar), after at least min_front_m of vehicle and before at
 // least min_trailer_m of trailer. Two vehicles tailgating show empty scans in their gap instead
-// (no bar), so they are never joined here. No allocation; a pure function of the cloud.
+// (no bar), so they are never joined here. A tractor's semitrailer has no tow bar: it is found
+// by its floor riding high right behind a tall cab (find_semitrailer in the .cpp; the combination
+// stays one measured and classified body). No allocation; a pure function of the cloud.
 #pragma once
 #include <cstddef>
 #include <span>
@@ -14,6 +16,7 @@ namespace avc::cloud {
 
 struct TrailerFound {
   bool present = false;
+  bool semitrailer = false;       ///< on a fifth wheel (no tow bar): the whole cloud stays the vehicle's
   std::size_t towing_points = 0;  ///< points[0 .. towing_points) are the towing vehicle's
   float gap_front_m = 0.f;        ///< distance from the front to the gap's start (m)
   float gap_end_m = 0.f;          ///< ... and to the trailer's front (m)

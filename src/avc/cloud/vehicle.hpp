@@ -46,6 +46,8 @@ struct TrailerMeasurements {
   float length_m = std::numeric_limits<float>::quiet_NaN();  ///< the trailer's own length (m)
   std::uint8_t axles = 0;  ///< grounded axles behind the gap (included in AxleMeasurements::axles)
   float gap_m = 0.f;       ///< between the towing vehicle's rear and the trailer's front (m)
+  bool semitrailer = false;  ///< a tractor's semitrailer (fifth wheel): points, length and class
+                             ///< are the whole combination's
 };
 
 /// Position of a point in the vehicle's range image (scans × beams, scan-major).
