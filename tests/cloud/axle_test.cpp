@@ -137,6 +137,29 @@ TEST(AxleSectionRecord, SillEdgeMixedPixelIsNotTheWallsLowestPoint) {
 // -------------------------------------------------------------------------------------------
 // Front end passes.
 
+/// Drives one object made of `parts` (length_m long) through the plane at v_mps, the front end
+/// at its defaults and a constant speed source; on_vehicle(v) for every vehicle it puts out.
+template <class F>
+void pass(const std::vector<test::Box>& parts, double v_mps, double length_m, F on_vehicle) {
+  const double te = 1.0;
+  test::SceneConfig sc;
+  sc.noise_sigma_m = 0.01;
+  test::SyntheticScene scene(sc);
+  scene.objects.push_back({parts, test::motion(te, v_mps)});
+  const double t_end = te + (length_m + 2.0) / v_mps + 1.0;
+  const test::ScanStream st =
+      test::make_stream(scene, kPhase, kPeriod, static_cast<std::size_t>(std::ceil((t_end - kPhase) / kPeriod)));
+  VehicleFrontEnd fe(FrontEndConfig{});
+  speed::ConstantSpeedSource src(static_cast<float>(v_mps));
+  Vehicle v(fe.config().capacity);
+  for (std::size_t k = 0; k < st.scans.size(); ++k) {
+    EXPECT_EQ(fe.push_scan(st.scans[k], st.t_ns[k]), Status::Ok);
+    while (fe.pop_vehicle(src, &v) == Status::Ok) on_vehicle(v);
+  }
+  fe.flush();
+  while (fe.pop_vehicle(src, &v) == Status::Ok) on_vehicle(v);
+}
+
 struct Pass {
   AxleMeasurements axles;
   float length_m = 0.f;
@@ -146,27 +169,12 @@ struct Pass {
 /// (0.6 m long, 0.2 m wide, from the road to 0.65 m; raised ones from `lift` up).
 std::vector<Pass> drive(double v_mps, double L, double clearance, const std::vector<double>& axles,
                         const std::vector<double>& raised = {}, double lift = 0.15) {
-  const double y0 = 1.9, te = 1.0;
-  test::SceneConfig sc;
-  sc.noise_sigma_m = 0.01;
-  test::SyntheticScene scene(sc);
+  const double y0 = 1.9;
   std::vector<test::Box> parts = {{-L, 0.0, y0, y0 + 2.0, clearance, 2.2}};
   for (double a : axles) parts.push_back({-a - 0.3, -a + 0.3, y0 + 0.02, y0 + 0.22, 0.0, 0.65});
   for (double a : raised) parts.push_back({-a - 0.3, -a + 0.3, y0 + 0.02, y0 + 0.22, lift, 0.65 + lift});
-  scene.objects.push_back({parts, test::motion(te, v_mps)});
-  const double t_end = te + (L + 2.0) / v_mps + 1.0;
-  const test::ScanStream st =
-      test::make_stream(scene, kPhase, kPeriod, static_cast<std::size_t>(std::ceil((t_end - kPhase) / kPeriod)));
-  VehicleFrontEnd fe(FrontEndConfig{});
-  speed::ConstantSpeedSource src(static_cast<float>(v_mps));
-  Vehicle v(fe.config().capacity);
   std::vector<Pass> out;
-  for (std::size_t k = 0; k < st.scans.size(); ++k) {
-    EXPECT_EQ(fe.push_scan(st.scans[k], st.t_ns[k]), Status::Ok);
-    while (fe.pop_vehicle(src, &v) == Status::Ok) out.push_back({v.axles, v.measurements.length_m});
-  }
-  fe.flush();
-  while (fe.pop_vehicle(src, &v) == Status::Ok) out.push_back({v.axles, v.measurements.length_m});
+  pass(parts, v_mps, L, [&](const Vehicle& v) { out.push_back({v.axles, v.measurements.length_m}); });
   return out;
 }
 
@@ -233,7 +241,7 @@ struct TowResult {
 /// A 4.2 m car (body 0.3-1.5 m, two near-side wheels) and, `gap` behind it, either a 2.5 m
 /// trailer on one axle joined by a tow bar at 0.45 m, or a second car (tailgating).
 TowResult tow(double v_mps, double gap, bool trailer) {
-  const double y0 = 1.9, L = 4.2, te = 1.0;
+  const double y0 = 1.9, L = 4.2;
   std::vector<test::Box> parts = {{-L, 0.0, y0, y0 + 1.8, 0.3, 1.5},
                                   {-0.9 - 0.3, -0.9 + 0.3, y0 + 0.02, y0 + 0.2, 0.0, 0.6},
                                   {-3.4 - 0.3, -3.4 + 0.3, y0 + 0.02, y0 + 0.2, 0.0, 0.6}};
@@ -246,37 +254,18 @@ TowResult tow(double v_mps, double gap, bool trailer) {
     for (const test::Box& b : std::vector<test::Box>(parts))
       parts.push_back({b.x0 + t0, b.x1 + t0, b.y0, b.y1, b.z0, b.z1});
   }
-  test::SceneConfig sc;
-  sc.noise_sigma_m = 0.01;
-  test::SyntheticScene scene(sc);
-  scene.objects.push_back({parts, test::motion(te, v_mps)});
-  const double t_end = te + (2 * L + gap + 2.0) / v_mps + 1.0;
-  const test::ScanStream st =
-      test::make_stream(scene, kPhase, kPeriod, static_cast<std::size_t>(std::ceil((t_end - kPhase) / kPeriod)));
-  FrontEndConfig cfg;
-  VehicleFrontEnd fe(cfg);
-  speed::ConstantSpeedSource src(static_cast<float>(v_mps));
-  Vehicle v(cfg.capacity);
   TowResult r;
-  const auto take = [&] {
-    while (fe.pop_vehicle(src, &v) == Status::Ok) {
-      if (r.vehicles++ == 0) {
-        r.first_length_m = v.measurements.length_m;
-        r.axles = v.axles.axles;
-      }
-      if (v.trailer.present) {
-        ++r.with_trailer;
-        r.trailer_length_m = v.trailer.length_m;
-        r.trailer_axles = v.trailer.axles;
-      }
+  pass(parts, v_mps, 2 * L + gap, [&](const Vehicle& v) {
+    if (r.vehicles++ == 0) {
+      r.first_length_m = v.measurements.length_m;
+      r.axles = v.axles.axles;
     }
-  };
-  for (std::size_t k = 0; k < st.scans.size(); ++k) {
-    EXPECT_EQ(fe.push_scan(st.scans[k], st.t_ns[k]), Status::Ok);
-    take();
-  }
-  fe.flush();
-  take();
+    if (v.trailer.present) {
+      ++r.with_trailer;
+      r.trailer_length_m = v.trailer.length_m;
+      r.trailer_axles = v.trailer.axles;
+    }
+  });
   return r;
 }
 
@@ -332,7 +321,7 @@ struct SemiResult {
 /// (tractor) and 13.3, 14.6 m (semitrailer); or (semi = false) a rigid truck: the same cab and a
 /// 6.5 m box from 2.5 m, floor 1.1 m, wheels at 1.4 and 6.6 m.
 SemiResult drive_semi(double v_mps, bool semi, double s0 = 3.1) {
-  const double y0 = 1.9, te = 1.0;
+  const double y0 = 1.9;
   std::vector<test::Box> parts = {{-2.2, 0.0, y0, y0 + 2.4, 0.55, 3.2},  // cab, two chassis rails
                                   {-6.4, -2.2, y0 + 0.7, y0 + 0.78, 0.85, 1.1},
                                   {-6.4, -2.2, y0 + 1.62, y0 + 1.7, 0.85, 1.1}};
@@ -348,34 +337,16 @@ SemiResult drive_semi(double v_mps, bool semi, double s0 = 3.1) {
     L = 9.0;
   }
   for (double a : wheels) parts.push_back({-a - 0.3, -a + 0.3, y0 + 0.02, y0 + 0.3, 0.0, 0.65});
-  test::SceneConfig sc;
-  sc.noise_sigma_m = 0.01;
-  test::SyntheticScene scene(sc);
-  scene.objects.push_back({parts, test::motion(te, v_mps)});
-  const double t_end = te + (L + 2.0) / v_mps + 1.0;
-  const test::ScanStream st =
-      test::make_stream(scene, kPhase, kPeriod, static_cast<std::size_t>(std::ceil((t_end - kPhase) / kPeriod)));
-  VehicleFrontEnd fe(FrontEndConfig{});
-  speed::ConstantSpeedSource src(static_cast<float>(v_mps));
-  Vehicle v(fe.config().capacity);
   SemiResult r;
-  const auto take = [&] {
-    while (fe.pop_vehicle(src, &v) == Status::Ok) {
-      ++r.vehicles;
-      r.trailer = v.trailer.present;
-      r.semitrailer = v.trailer.semitrailer;
-      r.trailer_length_m = v.trailer.length_m;
-      r.trailer_axles = v.trailer.axles;
-      r.axles = v.axles.axles;
-      r.length_m = v.measurements.length_m;
-    }
-  };
-  for (std::size_t k = 0; k < st.scans.size(); ++k) {
-    EXPECT_EQ(fe.push_scan(st.scans[k], st.t_ns[k]), Status::Ok);
-    take();
-  }
-  fe.flush();
-  take();
+  pass(parts, v_mps, L, [&](const Vehicle& v) {
+    ++r.vehicles;
+    r.trailer = v.trailer.present;
+    r.semitrailer = v.trailer.semitrailer;
+    r.trailer_length_m = v.trailer.length_m;
+    r.trailer_axles = v.trailer.axles;
+    r.axles = v.axles.axles;
+    r.length_m = v.measurements.length_m;
+  });
   return r;
 }
 
