@@ -20,14 +20,20 @@ from demo_report import CLASSES, load, match
 import toll_table
 
 
+def semi(t):
+    """A tractor's semitrailer (fifth wheel, no tow bar)."""
+    return bool(t.get("trailer")) and "semitrailer" in t.get("subtype", "")
+
+
 def towed(t):
-    """A trailer behind a gap (a semitrailer rides on its tractor: no gap, no trailer flag)."""
-    return bool(t.get("trailer")) and "semitrailer" not in t.get("subtype", "")
+    """A trailer behind a tow bar across a gap."""
+    return bool(t.get("trailer")) and not semi(t)
 
 
 def truth_toll(table, t):
     axles = int(t.get("n_axles", 0))
-    return toll_table.classify(table, t["class"], axles, towed(t),
+    kind = "semi" if semi(t) else "towed" if towed(t) else None
+    return toll_table.classify(table, t["class"], axles, kind,
                                float(t.get("height_m", 0.0)), float(t.get("height_m", 0.0)))
 
 
@@ -58,6 +64,7 @@ def main(argv):
     trailers, trailers_found, merged, n_vehicles, n_matched = 0, 0, 0, 0, 0
     body_ok, toll_ok = 0, {k: 0 for k in tolls}
     false_trailers = 0
+    semis, semis_found, trailer_axles_ok = 0, 0, 0
     toll_n = {k: 0 for k in tolls}
     wrong = []
     for k in range(0, len(files), 2):
@@ -76,6 +83,8 @@ def main(argv):
         for ti, t in enumerate(truth):
             if towed(t):
                 trailers += 1
+            if semi(t):
+                semis += 1
             if ti not in t_of:
                 continue
             e = events[t_of[ti]]
@@ -96,9 +105,13 @@ def main(argv):
             n_raised_truth += 1 if rw else 0
             if int(e.get("raised_axles", 0)) == rw:
                 raised_ok += 1
-            if towed(t) and e.get("trailer"):
+            if towed(t) and e.get("trailer") and e.get("trailer_kind", "towed") == "towed":
                 trailers_found += 1
-            if e.get("trailer") and not towed(t):
+            if semi(t) and e.get("trailer") and e.get("trailer_kind") == "semitrailer":
+                semis_found += 1
+            if t.get("trailer") and e.get("trailer") and int(e.get("trailer_axles", -1)) == int(t.get("trailer_axles", -2)):
+                trailer_axles_ok += 1
+            if e.get("trailer") and not t.get("trailer"):
                 false_trailers += 1
             if e.get("class") == c:
                 body_ok += 1
@@ -116,7 +129,8 @@ def main(argv):
         "raised_exact_pct": 100.0 * raised_ok / max(1, n_matched),
         "vehicles_with_raised_axles": n_raised_truth,
         "trailers": trailers, "trailers_found": trailers_found, "merged_events": merged,
-        "false_trailers": false_trailers,
+        "false_trailers": false_trailers, "semitrailers": semis, "semitrailers_found": semis_found,
+        "trailer_axles_right": trailer_axles_ok,
         "body_class_pct": 100.0 * body_ok / max(1, n_matched),
         "toll_class_pct": {k: 100.0 * toll_ok[k] / max(1, toll_n[k]) for k in tolls},
     }
@@ -129,7 +143,8 @@ def main(argv):
               f"p90 {res['position_error_p90_m']:.3f} m ({len(pos_err)} axles)")
     print(f"raised axle count exact: {res['raised_exact_pct']:.1f} % "
           f"({n_raised_truth} vehicles with raised axles)")
-    print(f"trailers (behind a gap): {trailers_found}/{trailers} detected; trailer flag without one: "
+    print(f"trailers (behind a gap): {trailers_found}/{trailers} detected; semitrailers: {semis_found}/{semis}; "
+          f"trailer axles right: {trailer_axles_ok}/{trailers + semis}; trailer flag without one: "
           f"{false_trailers}; events merging two vehicles: {merged}")
     print(f"body class accuracy: {res['body_class_pct']:.1f} %")
     for k, v in res["toll_class_pct"].items():

@@ -45,12 +45,14 @@ def load(path):
 
 
 def classify(table, body, axles, trailer, height_m, hofa_m):
+    """trailer: None / False (none), "towed", "semi" (or True: towed)."""
+    kind = "towed" if trailer is True else (trailer or None)
     for cls, bodies, ax, tr, h in table["rules"]:
         if bodies is not None and body not in bodies:
             continue
         if not (ax[0] <= axles <= ax[1]):
             continue
-        if tr != "*" and (tr == "yes") != trailer:
+        if tr == "no" and kind or tr == "yes" and not kind or tr in ("semi", "towed") and tr != kind:
             continue
         if not (h[0] <= hofa_m <= h[1]):
             continue

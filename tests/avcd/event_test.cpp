@@ -218,6 +218,7 @@ TEST(EventJson, AxlesTrailerAndTollClass) {
   EXPECT_NEAR(j.at("height_over_first_axle_m").get<double>(), 2.95, 1e-3);
   EXPECT_FALSE(j.at("trailer").get<bool>());
   EXPECT_TRUE(j.at("trailer_length_m").is_null());
+  EXPECT_TRUE(j.at("trailer_kind").is_null());
   EXPECT_TRUE(j.at("toll_class").is_null());  // no scheme configured
   EXPECT_TRUE(j.at("toll_scheme").is_null());
   // More axles than listed: the count stays, the list stops at kMaxEventAxles.
@@ -229,6 +230,12 @@ TEST(EventJson, AxlesTrailerAndTollClass) {
   EXPECT_EQ(j.at("axle_positions_m").size(), avc::pipeline::kMaxEventAxles);
   EXPECT_EQ(j.at("toll_class").get<std::string>(), "truck");
   EXPECT_EQ(j.at("toll_scheme").get<std::string>(), "tls8+1");
+  e.trailer = true;  // trailer_kind: towed behind a tow bar, or a semitrailer
+  j = nlohmann::json::parse(std::string(buf, format_event_json(e, buf)));
+  EXPECT_EQ(j.at("trailer_kind").get<std::string>(), "towed");
+  e.semitrailer = true;
+  j = nlohmann::json::parse(std::string(buf, format_event_json(e, buf)));
+  EXPECT_EQ(j.at("trailer_kind").get<std::string>(), "semitrailer");
   const std::string s(buf, format_event_json(e, buf));
   EXPECT_LT(s.find("\"truncated\""), s.find("\"axles\""));
   EXPECT_LT(s.find("\"axles\""), s.find("\"toll_scheme\""));

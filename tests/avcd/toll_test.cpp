@@ -25,6 +25,11 @@ const char* toll(const TollScheme& s, int body, unsigned axles, bool trailer, fl
   return s.classes[static_cast<std::size_t>(avc::pipeline::toll_class_of(s, body, axles, trailer, hofa))].name.c_str();
 }
 
+const char* tollk(const TollScheme& s, int body, unsigned axles, avc::pipeline::TrailerKind k, float hofa = 1.0f) {
+  return s.classes[static_cast<std::size_t>(avc::pipeline::toll_class_of(s, body, axles, k, hofa))].name.c_str();
+}
+using avc::pipeline::TrailerKind;
+
 std::string parse_error(const std::string& text) {
   TollScheme s;
   std::array<char, 256> why{};
@@ -39,7 +44,7 @@ TEST(TollTable, ErrorsNameTheLineAndTheCause) {
             "line 3: rule names a class not declared by an earlier 'class' line");
   EXPECT_EQ(parse_error(head + "rule,A,lorry,*,*,*\n").substr(0, 30), "line 3: bodies must be '*' or ");
   EXPECT_EQ(parse_error(head + "# comment\n\nrule,A,*,2.5,*,*\n").substr(0, 22), "line 5: axles must be ");
-  EXPECT_EQ(parse_error(head + "rule,A,*,*,maybe,*\n"), "line 3: trailer must be yes, no or '*'");
+  EXPECT_EQ(parse_error(head + "rule,A,*,*,maybe,*\n"), "line 3: trailer must be yes, no, semi, towed or '*'");
   EXPECT_EQ(parse_error(head + "rule,A,*,*,*,high\n").substr(0, 37), "line 3: height over the first axle mu");
   EXPECT_EQ(parse_error(head + "rule,A,*,*,*\n").substr(0, 20), "line 3: expected 'ru");
   EXPECT_EQ(parse_error(head + "class,A,2\n"), "line 3: class declared twice");
@@ -64,6 +69,19 @@ TEST(TollTable, FirstMatchingRuleWinsElseUnclassifiable) {
   EXPECT_STREQ(toll(s, kVan, 3, false), "nc");
   EXPECT_STREQ(toll(s, kVan, 2, true), "nc");
   EXPECT_STREQ(toll(s, -1, 2, false), "nc");  // unknown body
+  // yes = either kind; semi and towed one kind each.
+  TollScheme k;
+  ASSERT_EQ(avc::pipeline::parse_toll_scheme("scheme,k\nclass,semi,1\nclass,towed,2\nclass,any,3\nclass,nc,9\n"
+                                             "rule,semi,*,3,semi,*\nrule,towed,*,3,towed,*\nrule,any,*,4,yes,*\n"
+                                             "unclassifiable,nc\n",
+                                             &k, why),
+            Status::Ok)
+      << why.data();
+  EXPECT_STREQ(tollk(k, kTruck, 3, TrailerKind::Semi), "semi");
+  EXPECT_STREQ(tollk(k, kTruck, 3, TrailerKind::Towed), "towed");
+  EXPECT_STREQ(tollk(k, kTruck, 3, TrailerKind::None), "nc");
+  EXPECT_STREQ(tollk(k, kTruck, 4, TrailerKind::Semi), "any");
+  EXPECT_STREQ(tollk(k, kTruck, 4, TrailerKind::Towed), "any");
   Event e;
   e.class_id = kSedan;
   e.axles = 2;
@@ -71,6 +89,10 @@ TEST(TollTable, FirstMatchingRuleWinsElseUnclassifiable) {
   EXPECT_EQ(avc::pipeline::apply_toll_scheme(s, &e), 4);
   EXPECT_EQ(e.toll_class.view(), "low");
   EXPECT_EQ(e.toll_scheme.view(), "t");
+  e.trailer = e.semitrailer = true;
+  e.axles = 3;
+  (void)avc::pipeline::apply_toll_scheme(k, &e);
+  EXPECT_EQ(e.toll_class.view(), "semi");
 }
 
 TEST(TollTable, ShippedTls8Plus1) {
@@ -84,7 +106,9 @@ TEST(TollTable, ShippedTls8Plus1) {
   EXPECT_STREQ(toll(s, kVan, 4, true), "car_trailer");
   EXPECT_STREQ(toll(s, kTruck, 3, false), "truck");
   EXPECT_STREQ(toll(s, kTruck, 4, true), "truck_trailer");
-  EXPECT_STREQ(toll(s, kTruck, 5, false), "articulated");
+  EXPECT_STREQ(toll(s, kTruck, 5, false), "articulated");  // a semitrailer not recognised
+  EXPECT_STREQ(tollk(s, kTruck, 4, TrailerKind::Semi), "articulated");
+  EXPECT_STREQ(tollk(s, kTruck, 4, TrailerKind::Towed), "truck_trailer");
   EXPECT_STREQ(toll(s, kBus, 2, false), "bus");
   EXPECT_STREQ(toll(s, -1, 2, false), "unclassifiable");
   EXPECT_STREQ(toll(s, kSedan, 0, false), "unclassifiable");  // no axle seen

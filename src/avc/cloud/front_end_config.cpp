@@ -37,6 +37,8 @@ const char* FrontEndConfig::validate() const {
     return "axles: road_band_m and wall_band_m must be > 0, combine_m >= 0";
   if (!(trailer.min_gap_m >= 0.f && trailer.max_gap_m > trailer.min_gap_m))
     return "trailer: need 0 <= min_gap_m < max_gap_m";
+  if (!(axles.confirm_max_dy_m > 0.f) || !(axles.contact_max_height_m > axles.road_band_m))
+    return "axles: need confirm_max_dy_m > 0 and contact_max_height_m > road_band_m";
   if (capacity.max_scans_per_vehicle < 2 || capacity.max_scans_per_vehicle > 65535)
     return "capacity.max_scans_per_vehicle must be in [2, 65535]";
   if (capacity.max_points_per_vehicle == 0) return "capacity.max_points_per_vehicle must be >= 1";

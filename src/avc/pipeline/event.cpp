@@ -104,6 +104,8 @@ void write_axles(Writer& w, const Event& e) {
   w.number(e.height_over_first_axle_m, 3);
   w.key("trailer");
   w.raw(e.trailer ? "true" : "false");
+  w.key("trailer_kind");
+  w.raw(!e.trailer ? "null" : e.semitrailer ? "\"semitrailer\"" : "\"towed\"");
   w.key("trailer_length_m");
   w.number(e.trailer_length_m, 3);
   w.key("trailer_axles");

@@ -77,6 +77,7 @@ struct Event {
   std::array<float, kMaxEventAxles> axle_positions_m{};  ///< from the front (m), first min(axles, 12)
   float height_over_first_axle_m = std::numeric_limits<float>::quiet_NaN();  ///< SICK TIC's measure (m)
   bool trailer = false;  ///< a trailer was towed (one event with its towing vehicle)
+  bool semitrailer = false;  ///< ... a tractor's semitrailer (fifth wheel): trailer_kind "semitrailer"
   float trailer_length_m = std::numeric_limits<float>::quiet_NaN();  ///< the trailer's own length (m)
   std::uint8_t trailer_axles = 0;                                    ///< the trailer's axles (included in `axles`)
   FixedString<16> toll_class;                                        ///< the toll scheme's class ("" without a scheme)

@@ -88,10 +88,14 @@ const char* parse_rule(const TollScheme& s, const std::array<std::string_view, 7
     r->trailer = 1;
   else if (f[4] == "no")
     r->trailer = 0;
+  else if (f[4] == "semi")
+    r->trailer = 2;
+  else if (f[4] == "towed")
+    r->trailer = 3;
   else if (f[4] == "*")
     r->trailer = -1;
   else
-    return "trailer must be yes, no or '*'";
+    return "trailer must be yes, no, semi, towed or '*'";
   if (!parse_range(f[5], &r->hofa_lo_m, &r->hofa_hi_m))
     return "height over the first axle must be H, LO-HI, LO+ (metres) or '*'";
   return nullptr;
@@ -157,14 +161,15 @@ Status parse_toll_scheme(std::string_view text, TollScheme* out, std::span<char>
   return Status::Ok;
 }
 
-int toll_class_of(const TollScheme& s, int body_class_id, unsigned axles, bool trailer, float hofa_m) {
+int toll_class_of(const TollScheme& s, int body_class_id, unsigned axles, TrailerKind trailer, float hofa_m) {
+  const std::int8_t kind = trailer == TrailerKind::Semi ? 2 : trailer == TrailerKind::Towed ? 3 : 0;
   const unsigned body = body_class_id >= 0 && body_class_id < kNumClasses ? static_cast<unsigned>(body_class_id)
                                                                           : static_cast<unsigned>(kNumClasses);
   for (std::size_t i = 0; i < s.n_rules; ++i) {
     const TollRule& r = s.rules[i];
     if (!(r.bodies & (1u << body))) continue;
     if (axles < r.axles_lo || axles > r.axles_hi) continue;
-    if (r.trailer >= 0 && (r.trailer == 1) != trailer) continue;
+    if (r.trailer >= 0 && !(r.trailer == kind || (r.trailer == 1 && kind != 0))) continue;
     const bool any_height = r.hofa_lo_m <= -1e29f && r.hofa_hi_m >= 1e29f;
     if (!any_height && !(hofa_m >= r.hofa_lo_m && hofa_m <= r.hofa_hi_m)) continue;
     return r.toll_class;
@@ -174,7 +179,8 @@ int toll_class_of(const TollScheme& s, int body_class_id, unsigned axles, bool t
 
 std::uint8_t apply_toll_scheme(const TollScheme& s, Event* e) {
   if (!s.loaded()) return 0;
-  const int c = toll_class_of(s, e->class_id, e->axles, e->trailer, e->height_over_first_axle_m);
+  const TrailerKind kind = !e->trailer ? TrailerKind::None : e->semitrailer ? TrailerKind::Semi : TrailerKind::Towed;
+  const int c = toll_class_of(s, e->class_id, e->axles, kind, e->height_over_first_axle_m);
   e->toll_scheme = s.name.view();
   e->toll_class = s.classes[static_cast<std::size_t>(c)].name.view();
   return s.classes[static_cast<std::size_t>(c)].code;

@@ -34,7 +34,7 @@ struct TollRule {
   std::uint8_t toll_class = 0;  ///< index into TollScheme::classes
   std::uint16_t bodies = 0;     ///< bit c: body class c; bit kNumClasses: unknown
   std::uint16_t axles_lo = 0, axles_hi = 0xFFFF;
-  std::int8_t trailer = -1;  ///< -1 any, 0 no, 1 yes
+  std::int8_t trailer = -1;  ///< -1 any, 0 no, 1 yes (either kind), 2 semi, 3 towed
   float hofa_lo_m = -1e30f, hofa_hi_m = 1e30f;
 };
 
@@ -53,7 +53,16 @@ struct TollScheme {
 Status parse_toll_scheme(std::string_view text, TollScheme* out, std::span<char> error);
 
 /// The toll class index for a vehicle (a NaN height matches only '*' heights).
-int toll_class_of(const TollScheme& s, int body_class_id, unsigned axles, bool trailer, float height_over_first_axle_m);
+/// trailer: none, towed behind a tow bar, or a semitrailer on a fifth wheel.
+enum class TrailerKind : std::uint8_t { None = 0, Towed, Semi };
+int toll_class_of(const TollScheme& s, int body_class_id, unsigned axles, TrailerKind trailer,
+                  float height_over_first_axle_m);
+/// The same with a trailer of the towed kind (true) or none.
+inline int toll_class_of(const TollScheme& s, int body_class_id, unsigned axles, bool trailer,
+                         float height_over_first_axle_m) {
+  return toll_class_of(s, body_class_id, axles, trailer ? TrailerKind::Towed : TrailerKind::None,
+                       height_over_first_axle_m);
+}
 
 /// Fills e.toll_class and e.toll_scheme from e's class, axles, trailer and height.
 /// @return the toll class's GPIO code.

@@ -30,6 +30,7 @@ void copy_axles(const cloud::AxleMeasurements& a, Event* out) {
 
 void copy_trailer(const cloud::TrailerMeasurements& t, Event* out) {
   out->trailer = t.present;
+  out->semitrailer = t.present && t.semitrailer;
   out->trailer_length_m = t.length_m;
   out->trailer_axles = t.axles;
 }

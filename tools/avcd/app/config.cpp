@@ -362,7 +362,8 @@ ConfigKey key_named(std::string sec, std::string name, std::string doc, T& f,
 }
 
 const char* const kSections[] = {"serial", "scanner", "lane",   "front_end", "features", "model",  "camera", "speed",
-                                 "gpio",   "events",  "status", "queues",    "record",   "uplink", "toll"};
+                                 "gpio",   "events",  "status", "queues",    "record",   "uplink", "toll",
+                                 "axles",  "trailer"};
 
 using LineMap = std::map<std::string, int>;
 
@@ -397,7 +398,8 @@ void validate_impl(const AvcdConfig& c, const std::string& source, const LineMap
   // The front end's own checks (layout, pose, calibration, lane, segmentation, capacities).
   if (const char* why = c.front_end.validate()) {
     const std::string msg = why;
-    std::string key = key_for_message(scratch, "front_end", msg);
+    const bool own = msg.rfind("axles:", 0) == 0 || msg.rfind("trailer:", 0) == 0;  // [axles], [trailer]
+    std::string key = key_for_message(scratch, own ? msg.substr(0, msg.find(':')) : "front_end", msg);
     if (key == "front_end") key = key_for_message(scratch, "scanner", msg);
     if (key == "scanner") key = key_for_message(scratch, "lane", msg);
     err(key, "", msg);
@@ -643,6 +645,44 @@ std::vector<ConfigKey> config_keys(AvcdConfig& c) {
   k.push_back(key_int("front_end", "max_pending_vehicles", "vehicles",
                       "completed vehicles waiting for classification; more are dropped (counted)",
                       fe.capacity.max_pending_vehicles, 1, 64));
+  // [axles], [trailer] (axle_detector.hpp, trailer_detector.hpp; docs/toll.md "Settings")
+  auto& ax = fe.axles;
+  k.push_back(key_bool("axles", "enabled", "count axles from the near-side low returns", ax.enabled));
+  k.push_back(key_real("axles", "road_band_m", "m", "returns lower than this above the road plane are road",
+                       ax.road_band_m, 0.005, 0.5));
+  k.push_back(key_real("axles", "contact_max_height_m", "m", "lowest wall return of a wheel on the road: at most this",
+                       ax.contact_max_height_m, 0.01, 1.0));
+  k.push_back(key_real("axles", "confirm_max_dy_m", "m",
+                       "the wall's lowest return needs a beam neighbour this close across (larger: sill-edge mixed "
+                       "pixels become axles)",
+                       ax.confirm_max_dy_m, 0.005, 0.5));
+  k.push_back(key_real("axles", "min_spacing_m", "m", "axles closer than this are one (twin wheels)", ax.min_spacing_m,
+                       0.05, 3.0));
+  k.push_back(key_real("axles", "merge_gap_m", "m", "wheel runs closer than this are one axle", ax.merge_gap_m, 0.0,
+                       2.0));
+  k.push_back(key_real("axles", "raised_min_dip_m", "m",
+                       "a lifted tyre's lowest point is this far below the underside either side of it",
+                       ax.raised_min_dip_m, 0.01, 1.0));
+  k.push_back(key_real("axles", "raised_max_height_m", "m", "... and at most this high", ax.raised_max_height_m, 0.05,
+                       2.0));
+  auto& tr = fe.trailer;
+  k.push_back(key_bool("trailer", "enabled", "look for a towed trailer or a semitrailer in every vehicle", tr.enabled));
+  k.push_back(key_real("trailer", "min_gap_m", "m", "tow-bar gap length along the lane: at least", tr.min_gap_m, 0.0,
+                       10.0));
+  k.push_back(key_real("trailer", "max_gap_m", "m", "... and at most", tr.max_gap_m, 0.05, 10.0));
+  k.push_back(key_int("trailer", "max_bar_points", "points", "a tow-bar scan has at most this many points",
+                      tr.max_bar_points, 1, 1000));
+  k.push_back(key_real("trailer", "min_front_m", "m", "the towing vehicle is at least this long", tr.min_front_m, 0.1,
+                       30.0));
+  k.push_back(key_real("trailer", "min_trailer_m", "m", "a towed trailer is at least this long", tr.min_trailer_m, 0.1,
+                       30.0));
+  k.push_back(key_bool("trailer", "semitrailers", "also look for a tractor's semitrailer (fifth wheel, no tow bar)",
+                       tr.semitrailers));
+  k.push_back(key_real("trailer", "semi_cab_min_height_m", "m", "a tractor's cab reaches at least this high",
+                       tr.semi_cab_min_height_m, 0.5, 6.0));
+  k.push_back(key_real("trailer", "semi_min_trailer_m", "m",
+                       "a semitrailer is at least this long (a rigid truck's box behind its cab is shorter)",
+                       tr.semi_min_trailer_m, 1.0, 30.0));
   // [features] (recorded in the model: a different value refuses the model)
   k.push_back(key_named("features", "normal_method", "pca-radius (PCL NormalEstimation), pca-organised, integral-image",
                         ft.normals.method,
