@@ -4,14 +4,18 @@
 #   A. seed 9401: default traffic (all nine classes), no trailers;
 #   B. seed 9402: --trailers 0.25 --multi-axle 0.6 --raised-axles 0.5 (trailers, 3-6 axles,
 #      lifted axles);
-#   C. seed 9403: as B, 30 vehicles with camera frames.
+#   C. seed 9403: as B, 30 vehicles with camera frames;
+#   D. seed 9404: 40 trucks, --multi-axle 1 --trailers 0.3 --raised-axles 0.5 (about half of them
+#      tractor + semitrailers: the semitrailer rate).
+# AVC_EVAL_SEEDS="A B C D" replaces the four seeds (held-out sets: docs/results.md says which).
 # A and B are replayed with --speed truth (registration = integrate-samples without a model, and
 # the default accumulated-mean with the shipped model), C with the camera (the shipped model,
 # default config). Every replay runs
 # twice, with toll.table = TLS 8+1 and = INVIAS, so both schemes are in the events; prints
 # tools/axle_report.py's figures per replay (axle count exact per class, position error, raised
 # axles, trailers, tailgating merges, body class and toll class accuracy).
-# Environment: AVC_EVAL_DIR (default build/eval_axles), AVC_EVAL_VEHICLES (default 150).
+# Environment: AVC_EVAL_DIR (default build/eval_axles), AVC_EVAL_VEHICLES (default 150),
+# AVC_EVAL_SEEDS (default "9401 9402 9403 9404").
 set -euo pipefail
 cd "$(dirname "$0")/.."
 DIR=${AVC_EVAL_DIR:-build/eval_axles}
@@ -21,6 +25,8 @@ BIN=build/host-release/bin
 MODEL=models/default.avcm
 TOLL=$PWD/tools/avcd/dist/toll
 COMBOS="--trailers 0.25 --multi-axle 0.6 --raised-axles 0.5"
+TRUCKS="--classes truck --multi-axle 1 --trailers 0.3 --raised-axles 0.5"
+read -r SA SB SC SD <<< "${AVC_EVAL_SEEDS:-9401 9402 9403 9404}"
 mkdir -p "$DIR"
 sim() {  # seed vehicles out [options...]
   local seed=$1 n=$2 out=$3; shift 3
@@ -56,18 +62,24 @@ for path, scheme in ((sys.argv[1], "tls8+1"), (sys.argv[2], "invias")):
           f"{100.0 * ok / max(1, len(t_of)):.1f} % ({ok}/{len(t_of)})")
 PY
 }
-sim 9401 "$N" "$DIR/a" --no-frames
-sim 9402 "$N" "$DIR/b" --no-frames $COMBOS
+sim "$SA" "$N" "$DIR/a" --no-frames
+sim "$SB" "$N" "$DIR/b" --no-frames $COMBOS
+sim "$SD" 40 "$DIR/d" --no-frames $TRUCKS
 rm -rf "$DIR/c"  # its frames are deleted at the end: simulate it again
-sim 9403 30 "$DIR/c" $COMBOS
-for s in a b; do
+sim "$SC" 30 "$DIR/c" $COMBOS
+for s in a b d; do
   for reg in integrate-samples accumulated-mean; do
     for scheme in tls8+1 invias; do replay "$DIR/$s" truth "$reg" "$scheme" "$DIR/$s.$reg.$scheme.jsonl"; done
-    report "session $s ($( [ $s = a ] && echo "seed 9401, default traffic" || echo "seed 9402, $COMBOS"), $N vehicles), speed truth, registration $reg" \
+    case $s in
+      a) what="seed $SA, default traffic, $N vehicles" ;;
+      b) what="seed $SB, $COMBOS, $N vehicles" ;;
+      d) what="seed $SD, $TRUCKS, 40 vehicles" ;;
+    esac
+    report "session $s ($what), speed truth, registration $reg" \
       "$DIR/$s/truth.json" "$DIR/$s.$reg.tls8+1.jsonl" "$DIR/$s.$reg.invias.jsonl"
   done
 done
 for scheme in tls8+1 invias; do replay "$DIR/c" camera accumulated-mean "$scheme" "$DIR/c.camera.$scheme.jsonl"; done
-report "session c (seed 9403, $COMBOS, 30 vehicles), speed camera, default registration" \
+report "session c (seed $SC, $COMBOS, 30 vehicles), speed camera, default registration" \
   "$DIR/c/truth.json" "$DIR/c.camera.tls8+1.jsonl" "$DIR/c.camera.invias.jsonl"
 rm -f "$DIR/c/frames.avcf"
