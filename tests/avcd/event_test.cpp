@@ -193,7 +193,7 @@ TEST(EventJson, LongestEventFitsTheDocumentedMaximum) {
   e.axles = e.raised_axles = e.trailer_axles = 255;
   for (auto& p : e.axle_positions_m) p = -9.9e14f;
   e.height_over_first_axle_m = e.trailer_length_m = -9.9e14f;
-  e.trailer = false;
+  e.trailer = e.semitrailer = true;  // "true" + "semitrailer" is longer than "false" + null
   e.toll_class = std::string(100, '\x01');
   e.toll_scheme = std::string(100, '\x01');
   char buf[kMaxEventJsonBytes];
