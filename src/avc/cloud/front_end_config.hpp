@@ -144,7 +144,7 @@ struct TrailerConfig {
   float semi_min_cab_m = 0.5f;         ///< ... over at least this length (m)
   float semi_gap_max_height_m = 1.5f;  ///< rows between cab and semitrailer (chassis, fifth wheel) stay below (m)
   float semi_rise_m = 0.2f;            ///< the semitrailer's front rises this far above them (m)
-  float semi_floor_min_m = 0.9f;       ///< no gap seen: the semitrailer's first row has nothing lower (m)
+  float semi_floor_min_m = 0.9f;       ///< a cab row reaches lower than this (higher: a body riding high) (m)
   float semi_min_trailer_m = 8.0f;     ///< the semitrailer is at least this long (a rigid truck's box is shorter) (m)
 };
 

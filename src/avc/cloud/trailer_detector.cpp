@@ -50,12 +50,13 @@ Row read_row(const TrailerConfig& cfg, std::span<const PointXYZ> p, std::span<co
   return r;
 }
 
-/// A tractor + semitrailer (no tow bar): at least semi_min_cab_m of a tall cab, then either rows
-/// of chassis and fifth wheel only (all below semi_gap_max_height_m) and a row reaching
-/// semi_rise_m above them, or (no visible gap) a row whose lowest return is at least
-/// semi_floor_min_m up (the semitrailer's floor, nothing under its front): the semitrailer's
-/// front, with at least semi_min_trailer_m of vehicle behind it. A rigid truck's box behind its
-/// cab is shorter than semi_min_trailer_m.
+/// A tractor + semitrailer (no tow bar): at least semi_min_cab_m of a tall cab (rows reaching
+/// lower than semi_floor_min_m), then rows of chassis and fifth wheel only (all below
+/// semi_gap_max_height_m) and a row reaching semi_rise_m above them: the semitrailer's front,
+/// with at least semi_min_trailer_m of vehicle behind it. A semitrailer whose front overlaps the
+/// cab (no chassis row seen) is not found: a high floor right behind a cab is also a rigid
+/// truck's body. A rigid truck's box behind a visible chassis gap is shorter than
+/// semi_min_trailer_m.
 TrailerFound find_semitrailer(const TrailerConfig& cfg, std::span<const PointXYZ> p, std::span<const GridIndex> g,
                               const RoadPlane& road, std::size_t turns, float front, float rear) {
   TrailerFound out;
@@ -87,8 +88,9 @@ TrailerFound find_semitrailer(const TrailerConfig& cfg, std::span<const PointXYZ
       gap_top = std::max(gap_top, r.top_m);
       continue;
     }
-    // The semitrailer's front: its floor right behind the cab, or high above the fifth wheel.
-    const bool front_row = gap_top < 0.f ? r.bot_m >= cfg.semi_floor_min_m : r.top_m >= gap_top + cfg.semi_rise_m;
+    // The semitrailer's front, high above the fifth wheel. (A high floor right behind the cab, with
+    // no chassis row seen, is no cue: a rigid truck's body rides as high.)
+    const bool front_row = gap_top >= 0.f && r.top_m >= gap_top + cfg.semi_rise_m;
     if (!front_row || r.x_hi - rear < cfg.semi_min_trailer_m || cab_lo - r.x_hi > cfg.max_gap_m) return out;
     out.present = out.semitrailer = true;
     out.towing_points = p.size();  // the combination is measured and classified as one body
