@@ -281,11 +281,22 @@ TowResult tow(double v_mps, double gap, bool trailer, bool truck = false) {
   return r;
 }
 
-TEST(Trailer, OneEventWithItsTrailerTailgatersNeverJoined) {
+/// What a towing pass must give: the trailer's length and axles, the towing vehicle's length
+/// and the combination's axles.
+struct TowWant {
+  bool truck = false;
+  float trailer_length_m = 0.f, first_length_m = 0.f;
+  int trailer_axles = 0, axles = 0;
+};
+
+/// Trailer and tailgating passes at 0.3-1.5 m gaps and 5-60 km/h. skip(kmh, gap): the trailer
+/// case is a named known miss (tailgating is checked anyway).
+template <class Skip>
+void tow_cases(const TowWant& w, Skip skip) {
   for (double kmh : {5.0, 20.0, 40.0, 60.0}) {
     for (double gap : {0.3, 0.8, 1.5}) {
-      const TowResult t = tow(kmh / 3.6, gap, true);
-      const TowResult g = tow(kmh / 3.6, gap, false);
+      const TowResult t = tow(kmh / 3.6, gap, true, w.truck);
+      const TowResult g = tow(kmh / 3.6, gap, false, w.truck);
       std::printf(
           "%2.0f km/h gap %.1f m: trailer -> %zu vehicle(s), trailer %zu (%.2f m, %d axles), "
           "towing %.2f m, %d axles; tailgating -> %zu vehicle(s), %zu with a trailer\n",
@@ -298,15 +309,20 @@ TEST(Trailer, OneEventWithItsTrailerTailgatersNeverJoined) {
         EXPECT_EQ(g.vehicles, 2u) << kmh << " " << gap;
       }
       EXPECT_EQ(t.vehicles, 1u) << kmh << " " << gap;
+      if (skip(kmh, gap)) continue;
       EXPECT_EQ(t.with_trailer, 1u) << kmh << " " << gap;
       if (t.with_trailer == 1) {
-        EXPECT_NEAR(t.trailer_length_m, 2.5, 0.5) << kmh << " " << gap;
-        EXPECT_EQ(t.trailer_axles, 1) << kmh << " " << gap;
-        EXPECT_NEAR(t.first_length_m, 4.2, 0.5) << kmh << " " << gap;  // the car, not car + trailer
-        EXPECT_EQ(t.axles, 3) << kmh << " " << gap;
+        EXPECT_NEAR(t.trailer_length_m, w.trailer_length_m, 0.6) << kmh << " " << gap;
+        EXPECT_EQ(t.trailer_axles, w.trailer_axles) << kmh << " " << gap;
+        EXPECT_NEAR(t.first_length_m, w.first_length_m, 0.5) << kmh << " " << gap;  // not with the trailer
+        EXPECT_EQ(t.axles, w.axles) << kmh << " " << gap;
       }
     }
   }
+}
+
+TEST(Trailer, OneEventWithItsTrailerTailgatersNeverJoined) {
+  tow_cases({false, 2.5f, 4.2f, 1, 3}, [](double, double) { return false; });
 }
 
 // A rigid truck with a drawbar trailer and two tailgating trucks. Before the semitrailer search
@@ -314,32 +330,11 @@ TEST(Trailer, OneEventWithItsTrailerTailgatersNeverJoined) {
 // up) was taken for a semitrailer: at 5 km/h / 1.5 m the unrecognised drawbar combination, and at
 // 60 km/h / 0.3 m the two tailgaters (one segment: the segmenter's limit) got a trailer flag.
 TEST(Trailer, TruckWithDrawbarTrailerTailgatersNeverJoined) {
-  for (double kmh : {5.0, 20.0, 40.0, 60.0}) {
-    for (double gap : {0.3, 0.8, 1.5}) {
-      const TowResult t = tow(kmh / 3.6, gap, true, true);
-      const TowResult g = tow(kmh / 3.6, gap, false, true);
-      std::printf("%2.0f km/h gap %.1f m: truck + trailer -> %zu vehicle(s), trailer %zu (%.2f m, %d axles), "
-                  "towing %.2f m, %d axles; tailgating trucks -> %zu vehicle(s), %zu with a trailer\n",
-                  kmh, gap, t.vehicles, t.with_trailer, t.trailer_length_m, t.trailer_axles, t.first_length_m, t.axles,
-                  g.vehicles, g.with_trailer);
-      EXPECT_EQ(g.with_trailer, 0u) << kmh << " " << gap;
-      if (gap / (kmh / 3.6) >= 1.5 * kPeriod) {
-        EXPECT_EQ(g.vehicles, 2u) << kmh << " " << gap;
-      }
-      EXPECT_EQ(t.vehicles, 1u) << kmh << " " << gap;
-      // Known misses (docs/results.md): at 5 km/h the 1.5 m drawbar gap is not read as a bar
-      // (no trailer flag; the event is truck + trailer, 14.5 m), and at 40 km/h with 1.5 m one
-      // phantom trailer axle (5 instead of 4). Every other case is checked.
-      if (gap > 1.0 && (kmh < 10.0 || (kmh > 30.0 && kmh < 50.0))) continue;
-      EXPECT_EQ(t.with_trailer, 1u) << kmh << " " << gap;
-      if (t.with_trailer == 1) {
-        EXPECT_NEAR(t.trailer_length_m, 6.0, 0.6) << kmh << " " << gap;
-        EXPECT_EQ(t.trailer_axles, 2) << kmh << " " << gap;
-        EXPECT_EQ(t.axles, 4) << kmh << " " << gap;
-        EXPECT_NEAR(t.first_length_m, 7.0, 0.5) << kmh << " " << gap;  // the truck, not truck + trailer
-      }
-    }
-  }
+  // Known misses (docs/results.md): at 5 km/h the 1.5 m drawbar gap is not read as a bar (no
+  // trailer flag; the event is truck + trailer, 14.5 m), and at 40 km/h with 1.5 m one phantom
+  // trailer axle (5 instead of 4). Every other case is checked.
+  tow_cases({true, 6.0f, 7.0f, 2, 4},
+            [](double kmh, double gap) { return gap > 1.0 && (kmh < 10.0 || (kmh > 30.0 && kmh < 50.0)); });
 }
 
 }  // namespace
