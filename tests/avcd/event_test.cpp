@@ -193,7 +193,7 @@ TEST(EventJson, LongestEventFitsTheDocumentedMaximum) {
   e.axles = e.raised_axles = e.trailer_axles = 255;
   for (auto& p : e.axle_positions_m) p = -9.9e14f;
   e.height_over_first_axle_m = e.trailer_length_m = -9.9e14f;
-  e.trailer = false;
+  e.trailer = e.semitrailer = true;  // "true" + "semitrailer" is longer than "false" + null
   e.reversed = true;  // the optional key (issue 12 §3) counts too
   e.toll_class = std::string(100, '\x01');
   e.toll_scheme = std::string(100, '\x01');
@@ -219,6 +219,7 @@ TEST(EventJson, AxlesTrailerAndTollClass) {
   EXPECT_NEAR(j.at("height_over_first_axle_m").get<double>(), 2.95, 1e-3);
   EXPECT_FALSE(j.at("trailer").get<bool>());
   EXPECT_TRUE(j.at("trailer_length_m").is_null());
+  EXPECT_TRUE(j.at("trailer_kind").is_null());
   EXPECT_TRUE(j.at("toll_class").is_null());  // no scheme configured
   EXPECT_TRUE(j.at("toll_scheme").is_null());
   // More axles than listed: the count stays, the list stops at kMaxEventAxles.
@@ -230,6 +231,12 @@ TEST(EventJson, AxlesTrailerAndTollClass) {
   EXPECT_EQ(j.at("axle_positions_m").size(), avc::pipeline::kMaxEventAxles);
   EXPECT_EQ(j.at("toll_class").get<std::string>(), "truck");
   EXPECT_EQ(j.at("toll_scheme").get<std::string>(), "tls8+1");
+  e.trailer = true;  // trailer_kind: towed behind a tow bar, or a semitrailer
+  j = nlohmann::json::parse(std::string(buf, format_event_json(e, buf)));
+  EXPECT_EQ(j.at("trailer_kind").get<std::string>(), "towed");
+  e.semitrailer = true;
+  j = nlohmann::json::parse(std::string(buf, format_event_json(e, buf)));
+  EXPECT_EQ(j.at("trailer_kind").get<std::string>(), "semitrailer");
   const std::string s(buf, format_event_json(e, buf));
   EXPECT_LT(s.find("\"truncated\""), s.find("\"axles\""));
   EXPECT_LT(s.find("\"axles\""), s.find("\"toll_scheme\""));

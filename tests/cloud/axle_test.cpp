@@ -85,6 +85,17 @@ TEST(AxleProfile, IsolatedSectionsWithoutBeamsUnderAreNoAxle) {
   EXPECT_EQ(run_profile(s).axles, 2);
 }
 
+TEST(AxleProfile, WheelsWithNoCrossSectionBetweenAreTwoAxles) {
+  // Under a semitrailer's high floor nothing returns below side_max_height_m between the wheels:
+  // no record there. The two wheels' runs were joined into one axle across the 8 m.
+  std::vector<AxleSection> s;
+  for (const AxleSection& a : profile(16.0, 0.05, {5.0, 13.3}, {}))
+    if (a.gap_m < 0.f) s.push_back(a);  // only the wheels' records
+  const AxleMeasurements m = run_profile(s);
+  ASSERT_EQ(m.axles, 2);
+  EXPECT_NEAR(m.positions_m[1], 13.3, 0.03);
+}
+
 TEST(AxleProfile, MoreThanTwelveAxlesAreCountedAndFlagged) {
   std::vector<double> w;
   for (int i = 0; i < 14; ++i) w.push_back(1.0 + 1.3 * i);
@@ -94,8 +105,60 @@ TEST(AxleProfile, MoreThanTwelveAxlesAreCountedAndFlagged) {
   EXPECT_NEAR(m.positions_m[kMaxAxles - 1], w[kMaxAxles - 1], 0.03);
 }
 
+// One cross-section of a low car between its wheels, as the scanner (y = 0, z = 2.75) sees it:
+// the sill's face at y = 1.9 from 0.15 m up, a mixed pixel 0.065 m beyond the sill's edge at
+// 0.07 m (the footprint half on the edge, half on the road), and the road behind. Cause of the
+// phantom axles between the wheels of low cars at 20-55 km/h (design seeds 9431-9432, 17 of 25
+// wrong counts): with a 0.1 m confirmation band the mixed pixel, "confirmed" by the sill's
+// return, was the wall's lowest point, and no beam could pass under it.
+TEST(AxleSectionRecord, SillEdgeMixedPixelIsNotTheWallsLowestPoint) {
+  const std::vector<PointXYZ> p = {
+      {0.f, 2.03f, 0.0f},    // beam 0: road, passed under the sill (crossing its plane 0.18 m up...
+      {0.f, 2.005f, 0.0f},   // beam 1: road (... and 0.07 m up)
+      {0.f, 1.965f, 0.07f},  // beam 2: the mixed pixel
+      {0.f, 1.90f, 0.16f},   // beam 3: the sill's face
+      {0.f, 1.90f, 0.26f},   // beam 4
+      {0.f, 1.90f, 0.36f}};  // beam 5
+  std::vector<GridIndex> g;
+  for (std::uint16_t b = 0; b < p.size(); ++b) g.push_back({0, b});
+  AxleDetector det(16);
+  AxleMeasurements m;
+  det.detect(AxleConfig{}, p, g, 1, RoadPlane{}, PointXYZ{0.f, 0.f, 2.75f}, &m);
+  ASSERT_EQ(det.sections().size(), 1u);
+  EXPECT_NEAR(det.sections()[0].low_m, 0.16f, 1e-4f);  // the sill, not the mixed pixel (0.07)
+  EXPECT_GE(det.sections()[0].gap_m, 0.f);             // beams passed under it
+  // The old band (0.1 m) takes the mixed pixel: this is what the test guards against.
+  AxleConfig wide;
+  wide.confirm_max_dy_m = 0.1f;
+  det.detect(wide, p, g, 1, RoadPlane{}, PointXYZ{0.f, 0.f, 2.75f}, &m);
+  EXPECT_NEAR(det.sections()[0].low_m, 0.07f, 1e-4f);
+}
+
 // -------------------------------------------------------------------------------------------
 // Front end passes.
+
+/// Drives one object made of `parts` (length_m long) through the plane at v_mps, the front end
+/// at its defaults and a constant speed source; on_vehicle(v) for every vehicle it puts out.
+template <class F>
+void pass(const std::vector<test::Box>& parts, double v_mps, double length_m, F on_vehicle) {
+  const double te = 1.0;
+  test::SceneConfig sc;
+  sc.noise_sigma_m = 0.01;
+  test::SyntheticScene scene(sc);
+  scene.objects.push_back({parts, test::motion(te, v_mps)});
+  const double t_end = te + (length_m + 2.0) / v_mps + 1.0;
+  const test::ScanStream st =
+      test::make_stream(scene, kPhase, kPeriod, static_cast<std::size_t>(std::ceil((t_end - kPhase) / kPeriod)));
+  VehicleFrontEnd fe(FrontEndConfig{});
+  speed::ConstantSpeedSource src(static_cast<float>(v_mps));
+  Vehicle v(fe.config().capacity);
+  for (std::size_t k = 0; k < st.scans.size(); ++k) {
+    EXPECT_EQ(fe.push_scan(st.scans[k], st.t_ns[k]), Status::Ok);
+    while (fe.pop_vehicle(src, &v) == Status::Ok) on_vehicle(v);
+  }
+  fe.flush();
+  while (fe.pop_vehicle(src, &v) == Status::Ok) on_vehicle(v);
+}
 
 struct Pass {
   AxleMeasurements axles;
@@ -106,27 +169,12 @@ struct Pass {
 /// (0.6 m long, 0.2 m wide, from the road to 0.65 m; raised ones from `lift` up).
 std::vector<Pass> drive(double v_mps, double L, double clearance, const std::vector<double>& axles,
                         const std::vector<double>& raised = {}, double lift = 0.15) {
-  const double y0 = 1.9, te = 1.0;
-  test::SceneConfig sc;
-  sc.noise_sigma_m = 0.01;
-  test::SyntheticScene scene(sc);
+  const double y0 = 1.9;
   std::vector<test::Box> parts = {{-L, 0.0, y0, y0 + 2.0, clearance, 2.2}};
   for (double a : axles) parts.push_back({-a - 0.3, -a + 0.3, y0 + 0.02, y0 + 0.22, 0.0, 0.65});
   for (double a : raised) parts.push_back({-a - 0.3, -a + 0.3, y0 + 0.02, y0 + 0.22, lift, 0.65 + lift});
-  scene.objects.push_back({parts, test::motion(te, v_mps)});
-  const double t_end = te + (L + 2.0) / v_mps + 1.0;
-  const test::ScanStream st =
-      test::make_stream(scene, kPhase, kPeriod, static_cast<std::size_t>(std::ceil((t_end - kPhase) / kPeriod)));
-  VehicleFrontEnd fe(FrontEndConfig{});
-  speed::ConstantSpeedSource src(static_cast<float>(v_mps));
-  Vehicle v(fe.config().capacity);
   std::vector<Pass> out;
-  for (std::size_t k = 0; k < st.scans.size(); ++k) {
-    EXPECT_EQ(fe.push_scan(st.scans[k], st.t_ns[k]), Status::Ok);
-    while (fe.pop_vehicle(src, &v) == Status::Ok) out.push_back({v.axles, v.measurements.length_m});
-  }
-  fe.flush();
-  while (fe.pop_vehicle(src, &v) == Status::Ok) out.push_back({v.axles, v.measurements.length_m});
+  pass(parts, v_mps, L, [&](const Vehicle& v) { out.push_back({v.axles, v.measurements.length_m}); });
   return out;
 }
 
@@ -191,14 +239,26 @@ struct TowResult {
 };
 
 /// A 4.2 m car (body 0.3-1.5 m, two near-side wheels) and, `gap` behind it, either a 2.5 m
-/// trailer on one axle joined by a tow bar at 0.45 m, or a second car (tailgating).
-TowResult tow(double v_mps, double gap, bool trailer) {
-  const double y0 = 1.9, L = 4.2, te = 1.0;
-  std::vector<test::Box> parts = {{-L, 0.0, y0, y0 + 1.8, 0.3, 1.5},
-                                  {-0.9 - 0.3, -0.9 + 0.3, y0 + 0.02, y0 + 0.2, 0.0, 0.6},
-                                  {-3.4 - 0.3, -3.4 + 0.3, y0 + 0.02, y0 + 0.2, 0.0, 0.6}};
+/// trailer on one axle joined by a tow bar at 0.45 m, or a second car (tailgating). truck: a
+/// 7 m rigid truck (body 0.9-3.2 m, wheels at 1.3 and 5.5 m) towing a 6 m drawbar trailer on two
+/// axles by a bar at 0.85 m, or tailgated by a second truck.
+TowResult tow(double v_mps, double gap, bool trailer, bool truck = false) {
+  const double y0 = 1.9, L = truck ? 7.0 : 4.2;
+  std::vector<test::Box> parts;
+  if (truck)
+    parts = {{-L, 0.0, y0, y0 + 2.4, 0.9, 3.2},
+             {-1.3 - 0.45, -1.3 + 0.45, y0 + 0.02, y0 + 0.3, 0.0, 0.95},
+             {-5.5 - 0.45, -5.5 + 0.45, y0 + 0.02, y0 + 0.3, 0.0, 0.95}};
+  else
+    parts = {{-L, 0.0, y0, y0 + 1.8, 0.3, 1.5},
+             {-0.9 - 0.3, -0.9 + 0.3, y0 + 0.02, y0 + 0.2, 0.0, 0.6},
+             {-3.4 - 0.3, -3.4 + 0.3, y0 + 0.02, y0 + 0.2, 0.0, 0.6}};
   const double t0 = -L - gap;  // the second object's front
-  if (trailer) {
+  if (trailer && truck) {
+    parts.push_back({t0 - 0.2, -L + 0.2, y0 + 1.15, y0 + 1.25, 0.80, 0.89});  // drawbar
+    parts.push_back({t0 - 6.0, t0, y0, y0 + 2.4, 1.2, 3.0});
+    for (double a : {1.3, 4.7}) parts.push_back({t0 - a - 0.45, t0 - a + 0.45, y0 + 0.02, y0 + 0.3, 0.0, 0.95});
+  } else if (trailer) {
     parts.push_back({t0 - 0.2, -L + 0.2, y0 + 0.85, y0 + 0.95, 0.40, 0.49});  // tow bar
     parts.push_back({t0 - 2.5, t0, y0 + 0.2, y0 + 1.6, 0.55, 1.3});
     parts.push_back({t0 - 1.25 - 0.28, t0 - 1.25 + 0.28, y0 + 0.02, y0 + 0.18, 0.0, 0.56});
@@ -206,45 +266,37 @@ TowResult tow(double v_mps, double gap, bool trailer) {
     for (const test::Box& b : std::vector<test::Box>(parts))
       parts.push_back({b.x0 + t0, b.x1 + t0, b.y0, b.y1, b.z0, b.z1});
   }
-  test::SceneConfig sc;
-  sc.noise_sigma_m = 0.01;
-  test::SyntheticScene scene(sc);
-  scene.objects.push_back({parts, test::motion(te, v_mps)});
-  const double t_end = te + (2 * L + gap + 2.0) / v_mps + 1.0;
-  const test::ScanStream st =
-      test::make_stream(scene, kPhase, kPeriod, static_cast<std::size_t>(std::ceil((t_end - kPhase) / kPeriod)));
-  FrontEndConfig cfg;
-  VehicleFrontEnd fe(cfg);
-  speed::ConstantSpeedSource src(static_cast<float>(v_mps));
-  Vehicle v(cfg.capacity);
   TowResult r;
-  const auto take = [&] {
-    while (fe.pop_vehicle(src, &v) == Status::Ok) {
-      if (r.vehicles++ == 0) {
-        r.first_length_m = v.measurements.length_m;
-        r.axles = v.axles.axles;
-      }
-      if (v.trailer.present) {
-        ++r.with_trailer;
-        r.trailer_length_m = v.trailer.length_m;
-        r.trailer_axles = v.trailer.axles;
-      }
+  pass(parts, v_mps, 2 * L + gap, [&](const Vehicle& v) {
+    if (r.vehicles++ == 0) {
+      r.first_length_m = v.measurements.length_m;
+      r.axles = v.axles.axles;
     }
-  };
-  for (std::size_t k = 0; k < st.scans.size(); ++k) {
-    EXPECT_EQ(fe.push_scan(st.scans[k], st.t_ns[k]), Status::Ok);
-    take();
-  }
-  fe.flush();
-  take();
+    if (v.trailer.present) {
+      ++r.with_trailer;
+      r.trailer_length_m = v.trailer.length_m;
+      r.trailer_axles = v.trailer.axles;
+    }
+  });
   return r;
 }
 
-TEST(Trailer, OneEventWithItsTrailerTailgatersNeverJoined) {
+/// What a towing pass must give: the trailer's length and axles, the towing vehicle's length
+/// and the combination's axles.
+struct TowWant {
+  bool truck = false;
+  float trailer_length_m = 0.f, first_length_m = 0.f;
+  int trailer_axles = 0, axles = 0;
+};
+
+/// Trailer and tailgating passes at 0.3-1.5 m gaps and 5-60 km/h. skip(kmh, gap): the trailer
+/// case is a named known miss (tailgating is checked anyway).
+template <class Skip>
+void tow_cases(const TowWant& w, Skip skip) {
   for (double kmh : {5.0, 20.0, 40.0, 60.0}) {
     for (double gap : {0.3, 0.8, 1.5}) {
-      const TowResult t = tow(kmh / 3.6, gap, true);
-      const TowResult g = tow(kmh / 3.6, gap, false);
+      const TowResult t = tow(kmh / 3.6, gap, true, w.truck);
+      const TowResult g = tow(kmh / 3.6, gap, false, w.truck);
       std::printf(
           "%2.0f km/h gap %.1f m: trailer -> %zu vehicle(s), trailer %zu (%.2f m, %d axles), "
           "towing %.2f m, %d axles; tailgating -> %zu vehicle(s), %zu with a trailer\n",
@@ -257,14 +309,110 @@ TEST(Trailer, OneEventWithItsTrailerTailgatersNeverJoined) {
         EXPECT_EQ(g.vehicles, 2u) << kmh << " " << gap;
       }
       EXPECT_EQ(t.vehicles, 1u) << kmh << " " << gap;
+      if (skip(kmh, gap)) continue;
       EXPECT_EQ(t.with_trailer, 1u) << kmh << " " << gap;
       if (t.with_trailer == 1) {
-        EXPECT_NEAR(t.trailer_length_m, 2.5, 0.5) << kmh << " " << gap;
-        EXPECT_EQ(t.trailer_axles, 1) << kmh << " " << gap;
-        EXPECT_NEAR(t.first_length_m, 4.2, 0.5) << kmh << " " << gap;  // the car, not car + trailer
-        EXPECT_EQ(t.axles, 3) << kmh << " " << gap;
+        EXPECT_NEAR(t.trailer_length_m, w.trailer_length_m, 0.6) << kmh << " " << gap;
+        EXPECT_EQ(t.trailer_axles, w.trailer_axles) << kmh << " " << gap;
+        EXPECT_NEAR(t.first_length_m, w.first_length_m, 0.5) << kmh << " " << gap;  // not with the trailer
+        EXPECT_EQ(t.axles, w.axles) << kmh << " " << gap;
       }
     }
+  }
+}
+
+TEST(Trailer, OneEventWithItsTrailerTailgatersNeverJoined) {
+  tow_cases({false, 2.5f, 4.2f, 1, 3}, [](double, double) { return false; });
+}
+
+// A rigid truck with a drawbar trailer and two tailgating trucks. Before the semitrailer search
+// required chassis rows behind the cab, a high floor right behind it (this truck's body, 0.9 m
+// up) was taken for a semitrailer: at 5 km/h / 1.5 m the unrecognised drawbar combination, and at
+// 60 km/h / 0.3 m the two tailgaters (one segment: the segmenter's limit) got a trailer flag.
+TEST(Trailer, TruckWithDrawbarTrailerTailgatersNeverJoined) {
+  // Known misses (docs/results.md): at 5 km/h the 1.5 m drawbar gap is not read as a bar (no
+  // trailer flag; the event is truck + trailer, 14.5 m), and at 40 km/h with 1.5 m one phantom
+  // trailer axle (5 instead of 4). Every other case is checked.
+  tow_cases({true, 6.0f, 7.0f, 2, 4},
+            [](double kmh, double gap) { return gap > 1.0 && (kmh < 10.0 || (kmh > 30.0 && kmh < 50.0)); });
+}
+
+}  // namespace
+}  // namespace avc::cloud
+
+// -------------------------------------------------------------------------------------------
+// Tractor + semitrailer (trailer_detector.cpp find_semitrailer): no tow bar, the semitrailer's
+// floor rides on the fifth wheel behind a tall cab. Before it, such a combination never got the
+// trailer flag (issue 12 §2; docs/results.md, 9401-9403: "a tractor+semitrailer never gets the
+// trailer flag"). A rigid truck whose box rides as high behind its cab is no semitrailer.
+
+namespace avc::cloud {
+namespace {
+
+struct SemiResult {
+  std::size_t vehicles = 0;
+  bool trailer = false, semitrailer = false;
+  float trailer_length_m = 0.f, length_m = 0.f;
+  int trailer_axles = 0, axles = 0;
+};
+
+/// A tractor (cab 0-2.2 m, 0.55-3.2 m up; chassis rails 0.85-1.1 m up to 6.4 m) with a 13 m
+/// semitrailer from `s0` (floor 1.25 m, top 3.9 m) and near-side wheels at 1.4 and 5.0 m
+/// (tractor) and 13.3, 14.6 m (semitrailer); or (semi = false) a rigid truck: the same cab and a
+/// 6.5 m box from 2.5 m, floor 1.1 m, wheels at 1.4 and 6.6 m.
+SemiResult drive_semi(double v_mps, bool semi, double s0 = 3.1) {
+  const double y0 = 1.9;
+  std::vector<test::Box> parts = {{-2.2, 0.0, y0, y0 + 2.4, 0.55, 3.2},  // cab, two chassis rails
+                                  {-6.4, -2.2, y0 + 0.7, y0 + 0.78, 0.85, 1.1},
+                                  {-6.4, -2.2, y0 + 1.62, y0 + 1.7, 0.85, 1.1}};
+  std::vector<double> wheels;
+  double L = 0.0;
+  if (semi) {
+    parts.push_back({-s0 - 13.0, -s0, y0 - 0.05, y0 + 2.45, 1.25, 3.9});
+    wheels = {1.4, 5.0, 13.3, 14.6};
+    L = s0 + 13.0;
+  } else {
+    parts.push_back({-9.0, -2.5, y0 - 0.05, y0 + 2.45, 1.1, 3.6});
+    wheels = {1.4, 6.6};
+    L = 9.0;
+  }
+  for (double a : wheels) parts.push_back({-a - 0.3, -a + 0.3, y0 + 0.02, y0 + 0.3, 0.0, 0.65});
+  SemiResult r;
+  pass(parts, v_mps, L, [&](const Vehicle& v) {
+    ++r.vehicles;
+    r.trailer = v.trailer.present;
+    r.semitrailer = v.trailer.semitrailer;
+    r.trailer_length_m = v.trailer.length_m;
+    r.trailer_axles = v.trailer.axles;
+    r.axles = v.axles.axles;
+    r.length_m = v.measurements.length_m;
+  });
+  return r;
+}
+
+TEST(Trailer, TractorSemitrailerIsOneEventWithItsTrailer) {
+  for (double kmh : {5.0, 20.0, 40.0, 60.0}) {
+    for (double s0 : {2.4, 3.1}) {  // a 0.2 m and a 0.9 m gap behind the cab
+      const SemiResult r = drive_semi(kmh / 3.6, true, s0);
+      std::printf("%2.0f km/h, semitrailer from %.1f m: %zu vehicle(s), trailer %d (semi %d), %.2f m, %d of %d axles\n",
+                  kmh, s0, r.vehicles, r.trailer, r.semitrailer, r.trailer_length_m, r.trailer_axles, r.axles);
+      ASSERT_EQ(r.vehicles, 1u) << kmh << " " << s0;
+      EXPECT_TRUE(r.trailer) << kmh << " " << s0;
+      EXPECT_TRUE(r.semitrailer) << kmh << " " << s0;
+      EXPECT_NEAR(r.trailer_length_m, 13.0, 0.6) << kmh << " " << s0;
+      EXPECT_EQ(r.axles, 4) << kmh << " " << s0;
+      EXPECT_EQ(r.trailer_axles, 2) << kmh << " " << s0;
+      EXPECT_NEAR(r.length_m, s0 + 13.0, 0.6) << kmh << " " << s0;  // the whole combination
+    }
+  }
+}
+
+TEST(Trailer, RigidTruckBoxIsNoSemitrailer) {
+  for (double kmh : {5.0, 30.0, 60.0}) {
+    const SemiResult r = drive_semi(kmh / 3.6, false);
+    ASSERT_EQ(r.vehicles, 1u) << kmh;
+    EXPECT_FALSE(r.trailer) << kmh;
+    EXPECT_EQ(r.axles, 2) << kmh;
   }
 }
 

@@ -115,6 +115,8 @@ struct AxleConfig {
   float side_max_height_m = 1.2f;      ///< the near-side wall is found among returns up to this height (m)
   float wall_band_m = 0.25f;           ///< returns within this of the nearest one (in y) are the wall (m)
   float under_margin_m = 0.015f;       ///< a return this far beyond the wall's lowest point passed under it (m)
+  float confirm_max_dy_m = 0.05f;      ///< the wall's lowest return needs a beam neighbour this close
+                                       ///< across (m): 0.1 took sill-edge mixed pixels for tyres
   float contact_max_height_m = 0.19f;  ///< lowest wall return of a wheel on the road: at most this (m)
   float combine_m = 0.07f;             ///< cross-sections this close along the lane are judged together (m)
   float merge_gap_m = 0.2f;            ///< wheel runs closer than this are one axle (m)
@@ -138,6 +140,14 @@ struct TrailerConfig {
   float max_gap_m = 2.5f;
   float min_front_m = 2.0f;    ///< the towing vehicle is at least this long (m)
   float min_trailer_m = 1.0f;  ///< the trailer is at least this long (m)
+  // Tractor + semitrailer (no tow bar; trailer_detector.cpp find_semitrailer):
+  bool semitrailers = true;
+  float semi_cab_min_height_m = 2.2f;  ///< cab rows reach at least this high (m) ...
+  float semi_min_cab_m = 0.5f;         ///< ... over at least this length (m)
+  float semi_gap_max_height_m = 1.5f;  ///< rows between cab and semitrailer (chassis, fifth wheel) stay below (m)
+  float semi_rise_m = 0.2f;            ///< the semitrailer's front rises this far above them (m)
+  float semi_floor_min_m = 0.9f;       ///< a cab row reaches lower than this (higher: a body riding high) (m)
+  float semi_min_trailer_m = 8.0f;     ///< the semitrailer is at least this long (a rigid truck's box is shorter) (m)
 };
 
 /// Start-up sizes. Exceeding any is counted and flagged, never written past. The defaults are
