@@ -3,6 +3,8 @@
 // every vehicle and its measurements; a blocked front screen neither makes a permanent vehicle
 // nor loses vehicles; lane changes, straddling, a long stop in the plane, reversing and
 // pedestrians beside a vehicle give one vehicle per simulated vehicle.
+#include <unistd.h>
+
 #include "sim_replay.hpp"
 
 namespace avc::cloud {
@@ -21,7 +23,8 @@ using Tweak = void (*)(FrontEndConfig*);
 
 Session run(const std::string& name, const std::string& args, Tweak tweak = nullptr) {
   Session r;
-  const fs::path dir = fs::path(testing::TempDir()) / ("avc_hard_" + name);
+  // The process id keeps two runs of this test on one machine (two build trees) apart.
+  const fs::path dir = fs::path(testing::TempDir()) / ("avc_hard_" + name + "_" + std::to_string(::getpid()));
   simulate(dir, args);
   const json scene = read_json(dir / "scene.json");
   r.truth = read_json(dir / "truth.json");
