@@ -309,7 +309,10 @@ void tow_cases(const TowWant& w, Skip skip) {
         EXPECT_EQ(g.vehicles, 2u) << kmh << " " << gap;
       }
       EXPECT_EQ(t.vehicles, 1u) << kmh << " " << gap;
-      if (skip(kmh, gap)) continue;
+      if (skip(kmh, gap)) {  // a known miss (docs/results.md): said, not checked
+        std::printf("  %2.0f km/h gap %.1f m: KNOWN MISS, the trailer's flag and axles are not checked\n", kmh, gap);
+        continue;
+      }
       EXPECT_EQ(t.with_trailer, 1u) << kmh << " " << gap;
       if (t.with_trailer == 1) {
         EXPECT_NEAR(t.trailer_length_m, w.trailer_length_m, 0.6) << kmh << " " << gap;
