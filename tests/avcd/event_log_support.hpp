@@ -22,6 +22,7 @@
 
 #include "avc/pipeline/event.hpp"
 #include "event_log.hpp"
+#include "file_text.hpp"
 
 namespace event_log_test {
 
@@ -51,17 +52,8 @@ class CleanUp : public ::testing::Environment {
 };
 inline const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
 
-inline std::string read_all(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-inline void write_all(const fs::path& p, const std::string& s) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out << s;
-}
+using avcd_test::read_file;
+using avcd_test::write_file;
 
 inline std::string event_line(std::uint64_t id) {
   avc::pipeline::Event e;
@@ -83,7 +75,7 @@ inline std::string event_line(std::uint64_t id) {
 /// in '\n' (the fragment is not parsed), *bad for complete lines that are not JSON objects.
 inline std::vector<std::uint64_t> read_ids(const fs::path& p, bool* torn, int* bad) {
   std::vector<std::uint64_t> ids;
-  const std::string s = read_all(p);
+  const std::string s = read_file(p);
   *torn = !s.empty() && s.back() != '\n';
   std::size_t start = 0;
   while (start < s.size()) {

@@ -87,12 +87,12 @@ TEST(EventLog, RepairsTornAndGarbageTails) {
   for (const auto& c : cases) {
     const fs::path dir = fresh_dir(std::string("torn_") + c.name);
     const fs::path p = dir / "events.jsonl";
-    write_all(p, good + c.tail);
+    write_file(p, good + c.tail);
     EventLog log;
     EventLog::Recovery rec;
     ASSERT_EQ(log.open(options(p), &rec), avc::Status::Ok) << c.name << ": " << log.last_error();
     EXPECT_EQ(rec.truncated_bytes, c.tail.size()) << c.name;
-    EXPECT_EQ(read_all(p), good) << c.name;
+    EXPECT_EQ(read_file(p), good) << c.name;
     ASSERT_EQ(log.append(event_line(9)), avc::Status::Ok);
     bool torn = false;
     int bad = 0;
@@ -101,7 +101,7 @@ TEST(EventLog, RepairsTornAndGarbageTails) {
   }
   // A file holding only a fragment becomes empty.
   const fs::path dir = fresh_dir("torn_only");
-  write_all(dir / "e.jsonl", "{\"id\":1,");
+  write_file(dir / "e.jsonl", "{\"id\":1,");
   EventLog::Recovery rec;
   char err[256];
   ASSERT_EQ(EventLog::recover_file((dir / "e.jsonl").string(), &rec, err, sizeof err), avc::Status::Ok);

@@ -21,24 +21,13 @@
 #include "avc/features/config.hpp"
 #include "avc/model/model_writer.hpp"
 #include "avc/pipeline/front_end_params.hpp"
+#include "file_text.hpp"
 
 extern char** environ;
 
 namespace avcd_test {
 
 namespace fs = std::filesystem;
-
-inline std::string read_file(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-inline void write_file(const fs::path& p, const std::string& s) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out << s;
-}
 
 inline std::vector<std::string> lines_of(const std::string& s) {
   std::vector<std::string> out;
