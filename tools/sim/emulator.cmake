@@ -2,6 +2,10 @@
 # run the emulator in-process. docs/serial.md, "The emulator".
 add_library(avc_sim_emulator STATIC
   emulator/lms200_emulator.cpp
+  emulator/emulator_pty.cpp
+  emulator/emulator_output.cpp
+  emulator/emulator_scans.cpp
+  emulator/emulator_commands.cpp
   emulator/fault_spec.cpp
   emulator/scan_source.cpp
   emulator/emulate.cpp)
