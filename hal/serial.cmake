@@ -13,7 +13,7 @@ avc_add_hal(serial
 
 # The LMS200 driver state machine over any SerialPort.
 avc_add_hal(lms200
-  SOURCES lms200/lms200_driver.cpp
+  SOURCES lms200/lms200_driver.cpp lms200/lms200_driver_io.cpp
   DEPS avc::lms200)
 
 # Session directories (serial.avcrec, frames.avcf, scene.json, truth.json): the one loader that

@@ -35,6 +35,12 @@ inline constexpr std::int64_t kNsPerMs = 1'000'000;
 inline constexpr std::int64_t kNsPerUs = 1'000;
 inline constexpr std::int64_t kNsPerS = 1'000'000'000;
 
+/// `ns` in whole milliseconds, rounded up (0 for ns <= 0): a wait that must not end early.
+inline int ns_to_ms_ceil(std::int64_t ns) {
+  if (ns <= 0) return 0;
+  return static_cast<int>((ns + kNsPerMs - 1) / kNsPerMs);
+}
+
 /// An injectable clock. The default (steady_clock()) is CLOCK_MONOTONIC and real sleeps.
 class Clock {
  public:

@@ -221,6 +221,13 @@ class Lms200Driver {
 
   /// Sends `req` and waits for its ACK and the reply `reply_cmd` (copied to reply_data_).
   Status transact(std::span<const std::uint8_t> req, std::uint8_t reply_cmd, int reply_timeout_ms, int tries);
+  /// One send's wait for its answer: returns Ok when the wait ended (got_reply_, got_92_,
+  /// got_nak_ or `*garbage` say how; none of them: timed out), Closed on a stop request, or the
+  /// port's Closed/IoError. `*saw_ack` is set when the ACK arrived.
+  Status await_answer(int reply_timeout_ms, bool* saw_ack, bool* garbage);
+  /// After a NAK: reads on until nak_retry_delay_ms has passed (TL §4.3), so a resend keeps the
+  /// device's 30 ms. Ok, or Closed/IoError.
+  Status wait_after_nak();
   Status send(std::span<const std::uint8_t> req);
   /// Reads once (up to `timeout_ms`), taps, decodes and dispatches events.
   Status read_and_dispatch(int timeout_ms);
