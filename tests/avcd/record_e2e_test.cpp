@@ -257,8 +257,11 @@ HilRun run_hil(const fs::path& dir, const std::string& tag, const fs::path& sim,
   HilRun out;
   unblock_stop_signals();
   const fs::path link = dir / ("lms_" + tag), events = dir / (tag + ".jsonl");
-  Child emu({kBin + "/avc-sim", "emulate", "--link", link.string(), "--source", sim.string(), "--seconds", "60"},
-            dir / (tag + "_emu.err"));
+  // --once: the session's scans once, no loop, so a run that lags on a loaded machine (its stop
+  // comes tail_s after the n-th event) cannot log the same vehicles a second time.
+  Child emu(
+      {kBin + "/avc-sim", "emulate", "--link", link.string(), "--source", sim.string(), "--once", "--seconds", "60"},
+      dir / (tag + "_emu.err"));
   EXPECT_TRUE(emu.started());
   for (int i = 0; i < 100 && !fs::exists(link); ++i) ::usleep(50000);
   EXPECT_TRUE(fs::exists(link)) << read_file(dir / (tag + "_emu.err"));
@@ -400,7 +403,7 @@ TEST(AvcdRecord, FramesAroundPassesFromTheFileCameraReplayToTheLiveCameraSpeeds)
   // pass fit in it (the ring, 80 frames, covers pad + 0.5 s).
   constexpr double kPadS = 2.0, kFrameS = 0.04, kTailS = 2.4;
   // Stop 2.4 s after the second event: the pass's trailing pad and the writer's 0.5 s are
-  // over, and the frame file (and the emulator's loop) is not yet at its end (15.7 s).
+  // over. The emulator plays the session once (run_hil), so a late stop sees no third pass.
   const HilRun live =
       run_hil(dir, "rec", sim, model,
               "dir = " + rec.string() + "\nframes = true\nframe_pad_s = 2\nframe_buffers = 80\n", 2, kTailS);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <string>
 #include <thread>
@@ -18,8 +19,10 @@
 #include "avc/lms200/stream_decoder.hpp"
 #include "avc/lms200/telegram.hpp"
 #include "hal/clock.hpp"
+#include "hal/recording_file.hpp"
 #include "hal/serial_port.hpp"
 #include "lms200_emulator.hpp"
+#include "scan_source.hpp"
 #include "sim_commands.hpp"
 
 namespace {
@@ -425,6 +428,50 @@ TEST(EmptyLane, ClosedFormRanges) {
   rolled.roll_deg = 20.0;  // beam theta now points where theta - 20 did: 10 deg is above the horizon
   EXPECT_LT(rolled.range_mm(10.0), 0.0);
   EXPECT_NEAR(rolled.range_mm(110.0), lane.range_mm(90.0), 1e-6);
+}
+
+TEST(ScanSource, LoopsAtTheEndUnlessToldToPlayOnce) {
+  // A recording of three B0 scans 26.67 ms apart (one scan of 361 values per two rotations).
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / ("avc_scan_source_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  constexpr std::int64_t kOrigin = 1'000'000'000, kStepNs = 26'666'667;
+  {
+    hal::RecordingWriter w;
+    ASSERT_EQ(w.open((dir / "serial.avcrec").string(), 500000, {}, kOrigin), Status::Ok);
+    for (int i = 0; i < 3; ++i) {
+      lms::Scan scan;
+      scan.n_values = 361;
+      for (std::uint16_t k = 0; k < scan.n_values; ++k) scan.raw[k] = static_cast<std::uint16_t>(1000 + i);
+      std::vector<std::uint8_t> bytes(lms::kMaxFrameBytes + 2);
+      bytes.resize(lms::encode_scan(bytes, scan));
+      ASSERT_EQ(w.append(kOrigin + i * kStepNs, avc::rec::ChunkKind::DeviceToHost, bytes), Status::Ok);
+    }
+    ASSERT_EQ(w.close(), Status::Ok);
+  }
+  for (const bool loop : {true, false}) {
+    std::string err;
+    const auto src = avc::sim::ScanSource::open(dir.string(), &err, loop);
+    ASSERT_TRUE(src) << err;
+    EXPECT_EQ(src->scans_in_file(), 3u);
+    std::vector<std::int64_t> t;
+    lms::Scan s;
+    std::int64_t t_rel = 0;
+    while (t.size() < 8 && src->next(&s, &t_rel)) {
+      EXPECT_EQ(s.raw[0], 1000 + t.size() % 3) << "scans in recorded order, from the start again after a loop";
+      t.push_back(t_rel);
+    }
+    if (loop) {
+      ASSERT_EQ(t.size(), 8u) << "the default source loops";
+      EXPECT_EQ(t[3], src->loop_period_ns()) << "the second loop's first scan: one period after the first's";
+      EXPECT_EQ(t[7] - t[4], t[3] - t[0]);
+    } else {
+      EXPECT_EQ(t.size(), 3u) << "--once: the recording's three scans, then no more";
+      EXPECT_FALSE(src->next(&s, &t_rel)) << "and it stays at its end";
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(FaultSpec, ParsesItemsAndNamesBadOnes) {

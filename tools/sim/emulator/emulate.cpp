@@ -25,6 +25,7 @@ void usage(FILE* f) {
                "  --faults SPEC      comma-separated faults: ber=P drop=P truncate=P nak=P naks=N\n"
                "                     stall=AT:DUR disconnect=AT[:DOWN] seed=N (times in s)\n"
                "  --source DIR       stream the B0 scans of DIR/serial.avcrec instead of the empty lane\n"
+               "  --once             with --source: stream them once, then send no more scans (default: loop)\n"
                "  --seconds S        exit after S seconds (default: run until SIGINT/SIGTERM)\n"
                "  --variant A/R      power-on variant, e.g. 180/0.5 (default), 180/1, 100/0.25\n"
                "  --no-pace          send replies and scans without wire-time pacing\n"
@@ -111,6 +112,8 @@ int emulate_main(int argc, char** argv) {
       const char* v = value(a);
       if (!v) return 2;
       cfg.source_dir = v;
+    } else if (!std::strcmp(a, "--once")) {
+      cfg.source_once = true;
     } else if (!std::strcmp(a, "--seconds")) {
       const char* v = value(a);
       char* e = nullptr;

@@ -231,7 +231,7 @@ bool Lms200Emulator::start(std::string* error) {
   m.angle = m.cfg.angle_deg;
   m.res = m.cfg.resolution_cdeg;
   if (!m.cfg.source_dir.empty()) {
-    m.source = ScanSource::open(m.cfg.source_dir, error);
+    m.source = ScanSource::open(m.cfg.source_dir, error, !m.cfg.source_once);
     if (!m.source) return false;
     m.angle = m.source->angle_deg();
     m.res = m.source->resolution_cdeg();

@@ -92,7 +92,8 @@ struct EmulatorConfig {
   std::uint16_t angle_deg = 180;                      ///< power-on variant
   std::uint16_t resolution_cdeg = 50;
   FaultSpec faults;
-  std::string source_dir;  ///< if set: stream the B0 scans of source_dir/serial.avcrec
+  std::string source_dir;    ///< if set: stream the B0 scans of source_dir/serial.avcrec
+  bool source_once = false;  ///< stream them once, then no more scans (default: loop)
   EmptyLane lane;
   std::uint64_t seed = 7;  ///< range noise
   double seconds = 0.0;    ///< stop by itself after this long (0: run until stop())

@@ -30,7 +30,7 @@ bool variant_for_count(std::uint16_t n, std::uint16_t* angle_deg, std::uint16_t*
   }
 }
 
-std::unique_ptr<ScanSource> ScanSource::open(const std::string& dir, std::string* error) {
+std::unique_ptr<ScanSource> ScanSource::open(const std::string& dir, std::string* error, bool loop) {
   auto src = std::unique_ptr<ScanSource>(new ScanSource());
   src->path_ = dir + "/serial.avcrec";
   if (src->reader_.open(src->path_) != Status::Ok) {
@@ -103,6 +103,7 @@ std::unique_ptr<ScanSource> ScanSource::open(const std::string& dir, std::string
   src->mode_ = mode;
   src->scans_in_file_ = scans;
   src->first_t_ns_ = first_t;
+  src->loop_ = loop;
   const std::uint64_t span = last_t - first_t;
   const std::uint64_t mean = scans > 1 ? span / (scans - 1) : 26'640'000ULL;
   src->loop_period_ns_ = static_cast<std::int64_t>(span + mean);
@@ -118,7 +119,7 @@ bool ScanSource::refill() {
     rec::Chunk c;
     const Status s = reader_.next(&c);
     if (s != Status::Ok) {
-      if (s == Status::Corrupt || reader_.rewind() != Status::Ok) return false;
+      if (s == Status::Corrupt || !loop_ || reader_.rewind() != Status::Ok) return false;
       decoder_.reset();
       loop_offset_ns_ += loop_period_ns_;
       continue;

@@ -1,6 +1,7 @@
 // B0 scans from a recorded (or simulated) session, for `avc-sim emulate --source DIR`:
 // DIR/serial.avcrec is read with bounded memory, its device->host chunks decoded with the
-// stream decoder, and every B0 scan handed out with its time offset. Loops at the end.
+// stream decoder, and every B0 scan handed out with its time offset. Loops at the end unless told
+// to play it once.
 #pragma once
 #include <cstdint>
 #include <deque>
@@ -17,10 +18,11 @@ class ScanSource {
  public:
   /// Opens DIR/serial.avcrec and checks it (one pass): at least one B0 scan, all scans of one
   /// variant. Null + *error (naming the file and the cause) otherwise.
-  static std::unique_ptr<ScanSource> open(const std::string& dir, std::string* error);
+  /// `loop`: start again at the end (the default); false: next() returns false after the last scan.
+  static std::unique_ptr<ScanSource> open(const std::string& dir, std::string* error, bool loop = true);
 
   /// Next scan in recorded order; `*t_rel_ns` is its offset from the first scan (it keeps
-  /// growing across loops). False only on a read error.
+  /// growing across loops). False on a read error, or after the last scan when not looping.
   bool next(lms200::Scan* out, std::int64_t* t_rel_ns);
 
   std::uint16_t angle_deg() const { return angle_deg_; }
@@ -56,6 +58,7 @@ class ScanSource {
   std::int64_t loop_period_ns_ = 0;
   std::int64_t loop_offset_ns_ = 0;
   bool eof_ = false;
+  bool loop_ = true;
 };
 
 /// The variant whose scans have `n` values (181: 180/1, 361: 180/0.5, 101: 100/1, 201: 100/0.5,
