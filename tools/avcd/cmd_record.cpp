@@ -80,14 +80,18 @@ bool parse_u32(const char* s, std::uint32_t* out) {
   return true;
 }
 
-}  // namespace
-
-int record_main(int argc, char** argv) {
+/// What the command line asks for.
+struct RecordArgs {
   std::string port_spec, out_path;
-  double seconds = 0;
+  double seconds = 0;  ///< 0: until SIGINT/SIGTERM
   bool verbose = false;
   hal::Lms200DriverConfig cfg;
   hal::RecordingWriterConfig wcfg;
+};
+
+/// Parses argv into *args. -1: go on; otherwise the exit code (0 after --help, 2 on a usage error,
+/// with the message on stderr).
+int parse_record_args(int argc, char** argv, RecordArgs* args) {
   bool have_baud = false;
   for (int i = 1; i < argc; ++i) {
     const char* a = argv[i];
@@ -102,11 +106,11 @@ int record_main(int argc, char** argv) {
     } else if (!std::strcmp(a, "--port")) {
       const char* v = value();
       if (!v) return bad("needs a port");
-      port_spec = v;
+      args->port_spec = v;
     } else if (!std::strcmp(a, "--out")) {
       const char* v = value();
       if (!v) return bad("needs a file");
-      out_path = v;
+      args->out_path = v;
     } else if (!std::strcmp(a, "--baud") || !std::strcmp(a, "--start-baud")) {
       const char* v = value();
       std::uint32_t b = 0;
@@ -115,34 +119,34 @@ int record_main(int argc, char** argv) {
         return bad("needs an LMS200 rate: 9600, 19200, 38400 or 500000");
       }
       if (a[2] == 'b') {
-        cfg.target_baud = b;
+        args->cfg.target_baud = b;
         have_baud = true;
       } else {
-        cfg.start_baud = b;
+        args->cfg.start_baud = b;
       }
     } else if (!std::strcmp(a, "--seconds")) {
       const char* v = value();
       char* e = nullptr;
       if (!v) return bad("needs a number");
-      seconds = std::strtod(v, &e);
-      if (*e != '\0' || seconds < 0) return bad("needs a non-negative number");
+      args->seconds = std::strtod(v, &e);
+      if (*e != '\0' || args->seconds < 0) return bad("needs a non-negative number");
     } else if (!std::strcmp(a, "--variant")) {
       const char* v = value();
       unsigned ang = 0;
       double r = 0;
       if (!v || std::sscanf(v, "%u/%lf", &ang, &r) != 2) return bad("needs ANGLE/RESOLUTION, e.g. 180/0.5");
-      cfg.angle_deg = static_cast<std::uint16_t>(ang);
-      cfg.resolution_cdeg = static_cast<std::uint16_t>(r * 100.0 + 0.5);
+      args->cfg.angle_deg = static_cast<std::uint16_t>(ang);
+      args->cfg.resolution_cdeg = static_cast<std::uint16_t>(r * 100.0 + 0.5);
       std::array<std::uint8_t, 16> probe{};
-      if (lms200::encode_set_variant(probe, cfg.angle_deg, cfg.resolution_cdeg) == 0) {
+      if (lms200::encode_set_variant(probe, args->cfg.angle_deg, args->cfg.resolution_cdeg) == 0) {
         return bad("is not an LMS200 variant (180/1, 180/0.5, 100/1, 100/0.5, 100/0.25)");
       }
     } else if (!std::strcmp(a, "--units")) {
       const char* v = value();
       if (v && !std::strcmp(v, "mm"))
-        cfg.units = lms200::Units::Mm;
+        args->cfg.units = lms200::Units::Mm;
       else if (v && !std::strcmp(v, "cm"))
-        cfg.units = lms200::Units::Cm;
+        args->cfg.units = lms200::Units::Cm;
       else
         return bad("needs mm or cm");
     } else if (!std::strcmp(a, "--mode")) {
@@ -153,45 +157,51 @@ int record_main(int argc, char** argv) {
       if (*e != '\0' || lms200::range_bits(static_cast<lms200::MeasuringMode>(m & 0xFF)) == 0 || m > 0xFF) {
         return bad("needs a measuring mode: 00-06 or 0F");
       }
-      cfg.measuring_mode = static_cast<lms200::MeasuringMode>(m);
+      args->cfg.measuring_mode = static_cast<lms200::MeasuringMode>(m);
     } else if (!std::strcmp(a, "--no-config-write")) {
-      cfg.write_config = false;
+      args->cfg.write_config = false;
     } else if (!std::strcmp(a, "--fsync")) {
       const char* v = value();
       if (!v) return bad("needs never, close, interval or always");
       if (!std::strcmp(v, "never"))
-        wcfg.fsync = hal::FsyncPolicy::Never;
+        args->wcfg.fsync = hal::FsyncPolicy::Never;
       else if (!std::strcmp(v, "close"))
-        wcfg.fsync = hal::FsyncPolicy::OnClose;
+        args->wcfg.fsync = hal::FsyncPolicy::OnClose;
       else if (!std::strcmp(v, "interval"))
-        wcfg.fsync = hal::FsyncPolicy::Interval;
+        args->wcfg.fsync = hal::FsyncPolicy::Interval;
       else if (!std::strcmp(v, "always"))
-        wcfg.fsync = hal::FsyncPolicy::Always;
+        args->wcfg.fsync = hal::FsyncPolicy::Always;
       else
         return bad("needs never, close, interval or always");
     } else if (!std::strcmp(a, "-v") || !std::strcmp(a, "--verbose")) {
-      verbose = true;
+      args->verbose = true;
     } else {
       std::fprintf(stderr, "avcd record: unknown option '%s'\n", a);
       usage(stderr);
       return 2;
     }
   }
-  if (port_spec.empty() || out_path.empty() || !have_baud) {
+  if (args->port_spec.empty() || args->out_path.empty() || !have_baud) {
     std::fprintf(stderr, "avcd record: --port, --baud and --out are required\n");
     usage(stderr);
     return 2;
   }
-  if (verbose) cfg.log_fn = log_line;
+  if (args->verbose) args->cfg.log_fn = log_line;
+  return -1;
+}
 
+/// Records from the port until the time is up, a signal or a lost link; prints the summary.
+int record_session(RecordArgs& args) {
+  const std::string& out_path = args.out_path;
+  hal::Lms200DriverConfig& cfg = args.cfg;
   std::string err;
-  std::unique_ptr<hal::SerialPort> port = hal::make_serial_port(port_spec, &err);
+  std::unique_ptr<hal::SerialPort> port = hal::make_serial_port(args.port_spec, &err);
   if (!port) {
     std::fprintf(stderr, "avcd record: %s\n", err.c_str());
     return 2;
   }
   hal::RecordingWriter writer;
-  if (writer.open(out_path, cfg.start_baud, wcfg) != Status::Ok) {
+  if (writer.open(out_path, cfg.start_baud, args.wcfg) != Status::Ok) {
     std::fprintf(stderr, "avcd record: %s\n", writer.last_error());
     return 1;
   }
@@ -216,7 +226,7 @@ int record_main(int argc, char** argv) {
   // the wrong rate sees framing garbage, which may look like a telegram with a bad CRC).
   const std::uint64_t crc_at_start = driver.stats().decoder.crc_errors;
   const std::int64_t t0 = hal::monotonic_ns();
-  const std::int64_t end = seconds > 0 ? t0 + static_cast<std::int64_t>(seconds * 1e9) : -1;
+  const std::int64_t end = args.seconds > 0 ? t0 + static_cast<std::int64_t>(args.seconds * 1e9) : -1;
   int rc = 0;
   while (!g_signalled && (end < 0 || hal::monotonic_ns() < end)) {
     if (driver.poll(100) != Status::Ok) break;
@@ -249,6 +259,14 @@ int record_main(int argc, char** argv) {
       static_cast<unsigned long long>(s.bytes_rx), static_cast<unsigned long long>(s.bytes_tx),
       static_cast<unsigned long long>(writer.records()));
   return rc;
+}
+
+}  // namespace
+
+int record_main(int argc, char** argv) {
+  RecordArgs args;
+  const int rc = parse_record_args(argc, argv, &args);
+  return rc >= 0 ? rc : record_session(args);
 }
 
 }  // namespace avc::avcd
