@@ -20,6 +20,8 @@ if(NOT TARGET avc_simcore)
     ${_sim_dir}/scanner.cpp
     ${_sim_dir}/recording.cpp
     ${_sim_dir}/camera.cpp
+    ${_sim_dir}/camera_texture.cpp
+    ${_sim_dir}/camera_static.cpp
     ${_sim_dir}/session.cpp
     ${_sim_dir}/weather.cpp
     ${_sim_dir}/hard_cases.cpp)
