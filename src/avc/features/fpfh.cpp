@@ -44,19 +44,6 @@ inline void add_bins(std::array<std::uint16_t, kFpfhSize>& c, const PairBins& b)
   ++c[2 * kFpfhBins + b.b3];
 }
 
-template <class S>
-const PairTables<S, kFpfhBins>& pick(const PairTables<float, kFpfhBins>& f, const PairTables<Q2_29, kFpfhBins>& q);
-template <>
-const PairTables<float, kFpfhBins>& pick<float>(const PairTables<float, kFpfhBins>& f,
-                                                const PairTables<Q2_29, kFpfhBins>&) {
-  return f;
-}
-template <>
-const PairTables<Q2_29, kFpfhBins>& pick<Q2_29>(const PairTables<float, kFpfhBins>&,
-                                                const PairTables<Q2_29, kFpfhBins>& q) {
-  return q;
-}
-
 inline int floor_log2(std::uint64_t v) { return v == 0 ? -1 : 63 - __builtin_clzll(v); }
 
 }  // namespace
@@ -171,10 +158,9 @@ void FpfhEstimator::flush_batch(std::uint32_t j, const Vec3<float>* P, const Vec
 }
 
 template <class S>
-Status FpfhEstimator::compute(const FpfhInputs<S>& in, const FpfhConfig& cfg, std::span<Fpfh> out,
-                              DescriptorStats& stats) {
+Status FpfhEstimator::prepare(const FpfhInputs<S>& in, std::size_t n_out) {
   constexpr bool kFloat = std::is_same_v<S, float>;
-  if (in.grid == nullptr || out.size() != in.queries.size()) return Status::InvalidArgument;
+  if (in.grid == nullptr || n_out != in.queries.size()) return Status::InvalidArgument;
   const RadiusGrid& grid = *in.grid;
   const std::uint32_t n = grid.size();
   if (in.pos.size() != n || in.nrm.size() != n) return Status::InvalidArgument;
@@ -185,8 +171,6 @@ Status FpfhEstimator::compute(const FpfhInputs<S>& in, const FpfhConfig& cfg, st
   } else {
     if (acc_q_.capacity() < in.queries.size()) return Status::Overflow;
   }
-  const auto& tab = pick<S>(tab_f_, tab_q_);
-
   counts_.resize(n);
   needed_.resize(n);
   slot_of_.resize(n);
@@ -216,10 +200,14 @@ Status FpfhEstimator::compute(const FpfhInputs<S>& in, const FpfhConfig& cfg, st
     acc_q_.resize(n_slots);
     for (std::uint32_t s = 0; s < n_slots; ++s) acc_q_[s].fill(U128{0});
   }
+  return Status::Ok;
+}
 
+std::uint32_t FpfhEstimator::mark_needed(const RadiusGrid& grid) {
   // SPFHs are needed for every point within r of a query (computeSPFHSignatures, 198-204).
+  const std::uint32_t n = grid.size();
   const auto pts = grid.sorted_points();
-  for (std::uint32_t s = 0; s < n_slots; ++s)
+  for (std::uint32_t s = 0; s < slot_pos_.size(); ++s)
     grid.for_each_neighbour(pts[slot_pos_[s]], [&](std::uint32_t t, float) { needed_[t] = 1; });
   std::uint32_t n_needed = 0;
   for (std::uint32_t j = 0; j < n; ++j) {
@@ -228,130 +216,107 @@ Status FpfhEstimator::compute(const FpfhInputs<S>& in, const FpfhConfig& cfg, st
       ++n_needed;
     }
   }
-  stats.spfh_points += n_needed;
   pairs_.resize(n);
   std::fill(pairs_.begin(), pairs_.end(), 0u);
-  // The queries, for the scatter (their grid index = accumulator slot).
-  key_pts_.resize(n_slots);
-  for (std::uint32_t s = 0; s < n_slots; ++s) key_pts_[s] = pts[slot_pos_[s]];
-  {
-    const Status ks = key_grid_.build(key_pts_.span(), grid.radius(), 1);
-    if (ks != Status::Ok) return ks;
-  }
+  return n_needed;
+}
 
-  // Fixed-point weighting scale: d2 in units of (r / 2^16)^2 (about 2^32 at the radius).
-  int wshift = 0;
-  if constexpr (!kFloat) {
-    const double r_raw = static_cast<double>(grid.radius()) / in.unit_m * static_cast<double>(Q2_29::kOne);
-    const auto r2_raw = static_cast<std::uint64_t>(r_raw * r_raw);
-    wshift = std::max(0, floor_log2(r2_raw) - 32);
-  }
-
+template <class S>
+void FpfhEstimator::count_pairs(std::uint32_t j, const FpfhInputs<S>& in) {
+  // Pairs {j, t}, t > j: counted for both ends, evaluated for the ends that need an SPFH.
+  const RadiusGrid& grid = *in.grid;
   const Vec3<S>* P = in.pos.data();
   const Vec3<S>* Nn = in.nrm.data();
-  const int shift = in.shift;
   const std::uint8_t* need = needed_.data();
   std::uint32_t* npairs = pairs_.data();
-  Counts* counts = counts_.data();
-  for (std::uint32_t j = 0; j < n; ++j) {
-    const std::uint8_t need_j = need[j];
-    // 1. Pairs {j, t}, t > j: counted for both ends, evaluated for the ends that need an SPFH.
-    if constexpr (kFloat) {
-      batch_.n = 0;
-      batch_.need_j = need_j;
-      grid.for_each_forward_neighbour(j, [&](std::uint32_t t, float) {
-        const std::uint8_t need_t = need[t];
-        if (!(need_j | need_t)) return;
-        ++npairs[j];
-        ++npairs[t];
-        batch_.t[batch_.n] = t;
-        batch_.need_t[batch_.n] = need_t;
-        if (++batch_.n == Batch::kSize) flush_batch(j, P, Nn);
-      });
-      flush_batch(j, P, Nn);
-    } else {
-      grid.for_each_forward_neighbour(j, [&](std::uint32_t t, float) {
-        const std::uint8_t need_t = need[t];
-        if (!(need_j | need_t)) return;
-        ++npairs[j];
-        ++npairs[t];
-        PairBins b = pair_bins(P[j], Nn[j], P[t], Nn[t], shift, tab);
-        if (need_j) add_bins(counts[j], b);
-        if (need_t) {
-          if (b.tie) b = pair_bins(P[t], Nn[t], P[j], Nn[j], shift, tab);
-          add_bins(counts[t], b);
-        }
-      });
-    }
-    if (!need_j) continue;
-    // 2. SPFH(j) is complete (pairs with t < j were seen at t's turn). k includes j itself.
-    const std::uint32_t k = npairs[j] + 1;
-    if (k > 65536) ++stats.spfh_count_saturated;
-    if (k <= 1) continue;  // an isolated point's SPFH is all zeros
-    near_.clear();
-    key_grid_.for_each_neighbour(pts[j], [&](std::uint32_t s, float d2) {
-      // d2 is the same float as PCL's query-to-neighbour distance (squares of negated
-      // differences); d2 == 0 is the query itself or a duplicate of it: skipped (fpfh.hpp:132).
-      if (d2 == 0.0f) return;
-      const std::uint32_t slot = key_grid_.original_index(s);
-      if (!near_.push_back(Near{slot, slot_pos_[slot], d2})) ++stats.keypoint_neighbour_overflow;
+  const std::uint8_t need_j = need[j];
+  if constexpr (std::is_same_v<S, float>) {
+    batch_.n = 0;
+    batch_.need_j = need_j;
+    grid.for_each_forward_neighbour(j, [&](std::uint32_t t, float) {
+      const std::uint8_t need_t = need[t];
+      if (!(need_j | need_t)) return;
+      ++npairs[j];
+      ++npairs[t];
+      batch_.t[batch_.n] = t;
+      batch_.need_t[batch_.n] = need_t;
+      if (++batch_.n == Batch::kSize) flush_batch(j, P, Nn);
     });
-    if (near_.empty()) continue;
-    const Counts& cj = counts[j];
+    flush_batch(j, P, Nn);
+  } else {
+    const auto& tab = tab_q_;
+    const int shift = in.shift;
+    Counts* counts = counts_.data();
+    grid.for_each_forward_neighbour(j, [&](std::uint32_t t, float) {
+      const std::uint8_t need_t = need[t];
+      if (!(need_j | need_t)) return;
+      ++npairs[j];
+      ++npairs[t];
+      PairBins b = pair_bins(P[j], Nn[j], P[t], Nn[t], shift, tab);
+      if (need_j) add_bins(counts[j], b);
+      if (need_t) {
+        if (b.tie) b = pair_bins(P[t], Nn[t], P[j], Nn[j], shift, tab);
+        add_bins(counts[t], b);
+      }
+    });
+  }
+}
 
-    if constexpr (kFloat) {
-      // SPFH values (fpfh.hpp:77, 94-104): hist_incr = 100 / (k - 1), added count times.
-      const float incr = 100.0f / static_cast<float>(k - 1);
-      float spfh[kFpfhSize];
-      if (cfg.spfh_repeated_addition) {
-        // prefix[c] = incr added c times (PCL's hist += hist_incr, bit-exact); one chain of
-        // max-count additions instead of one per bin.
-        std::uint16_t cmax = 0;
-        for (std::uint16_t c : cj) cmax = std::max(cmax, c);
-        prefix_.resize(std::size_t{cmax} + 1);
-        float v = 0.f;
-        prefix_[0] = 0.f;
-        for (std::uint16_t i = 1; i <= cmax; ++i) prefix_[i] = (v += incr);
-        for (int b = 0; b < kFpfhSize; ++b) spfh[b] = prefix_[cj[static_cast<std::size_t>(b)]];
-      } else {
-        for (int b = 0; b < kFpfhSize; ++b) spfh[b] = static_cast<float>(cj[static_cast<std::size_t>(b)]) * incr;
+void FpfhEstimator::spread_float(const Counts& cj, std::uint32_t k, const FpfhConfig& cfg) {
+  // SPFH values (fpfh.hpp:77, 94-104): hist_incr = 100 / (k - 1), added count times.
+  const float incr = 100.0f / static_cast<float>(k - 1);
+  float spfh[kFpfhSize];
+  if (cfg.spfh_repeated_addition) {
+    // prefix[c] = incr added c times (PCL's hist += hist_incr, bit-exact); one chain of
+    // max-count additions instead of one per bin.
+    std::uint16_t cmax = 0;
+    for (std::uint16_t c : cj) cmax = std::max(cmax, c);
+    prefix_.resize(std::size_t{cmax} + 1);
+    float v = 0.f;
+    prefix_[0] = 0.f;
+    for (std::uint16_t i = 1; i <= cmax; ++i) prefix_[i] = (v += incr);
+    for (int b = 0; b < kFpfhSize; ++b) spfh[b] = prefix_[cj[static_cast<std::size_t>(b)]];
+  } else {
+    for (int b = 0; b < kFpfhSize; ++b) spfh[b] = static_cast<float>(cj[static_cast<std::size_t>(b)]) * incr;
+  }
+  // Weighting (fpfh.hpp:129-158): w = 1/d2, float products and sums, double block sums.
+  for (const Near& q : near_) {
+    const float w = 1.0f / q.d2;
+    Fpfh& acc = acc_f_[q.slot];
+    std::array<double, 3>& sum = sum_d_[q.slot];
+    for (int blk = 0; blk < 3; ++blk) {
+      double sm = sum[static_cast<std::size_t>(blk)];
+      for (int b = blk * kFpfhBins; b < (blk + 1) * kFpfhBins; ++b) {
+        const float val = spfh[b] * w;
+        sm += static_cast<double>(val);
+        acc[static_cast<std::size_t>(b)] += val;
       }
-      // Weighting (fpfh.hpp:129-158): w = 1/d2, float products and sums, double block sums.
-      for (const Near& q : near_) {
-        const float w = 1.0f / q.d2;
-        Fpfh& acc = acc_f_[q.slot];
-        std::array<double, 3>& sum = sum_d_[q.slot];
-        for (int blk = 0; blk < 3; ++blk) {
-          double sm = sum[static_cast<std::size_t>(blk)];
-          for (int b = blk * kFpfhBins; b < (blk + 1) * kFpfhBins; ++b) {
-            const float val = spfh[b] * w;
-            sm += static_cast<double>(val);
-            acc[static_cast<std::size_t>(b)] += val;
-          }
-          sum[static_cast<std::size_t>(blk)] = sm;
-        }
-      }
-    } else {
-      for (const Near& q : near_) {
-        const Vec3<Q2_29>& a = P[j];
-        const Vec3<Q2_29>& c = P[q.pos];
-        const std::int64_t dx = std::int64_t{a.x.raw} - c.x.raw, dy = std::int64_t{a.y.raw} - c.y.raw,
-                           dz = std::int64_t{a.z.raw} - c.z.raw;
-        const auto d2_raw = static_cast<std::uint64_t>(dx * dx + dy * dy + dz * dz);
-        const std::uint64_t d2q = std::max<std::uint64_t>(1, d2_raw >> wshift);
-        const std::uint64_t w = (std::uint64_t{1} << 62) / (d2q * (k - 1));
-        auto& acc = acc_q_[q.slot];
-        for (int b = 0; b < kFpfhSize; ++b)
-          acc[static_cast<std::size_t>(b)] += U128{cj[static_cast<std::size_t>(b)]} * w;
-      }
+      sum[static_cast<std::size_t>(blk)] = sm;
     }
   }
+}
 
+void FpfhEstimator::spread_fixed(const Counts& cj, std::uint32_t k, const Vec3<Q2_29>& a, const Vec3<Q2_29>* P,
+                                 int wshift) {
+  for (const Near& q : near_) {
+    const Vec3<Q2_29>& c = P[q.pos];
+    const std::int64_t dx = std::int64_t{a.x.raw} - c.x.raw, dy = std::int64_t{a.y.raw} - c.y.raw,
+                       dz = std::int64_t{a.z.raw} - c.z.raw;
+    const auto d2_raw = static_cast<std::uint64_t>(dx * dx + dy * dy + dz * dz);
+    const std::uint64_t d2q = std::max<std::uint64_t>(1, d2_raw >> wshift);
+    const std::uint64_t w = (std::uint64_t{1} << 62) / (d2q * (k - 1));
+    auto& acc = acc_q_[q.slot];
+    for (int b = 0; b < kFpfhSize; ++b) acc[static_cast<std::size_t>(b)] += U128{cj[static_cast<std::size_t>(b)]} * w;
+  }
+}
+
+template <class S>
+void FpfhEstimator::normalise_out(std::span<Fpfh> out) const {
   // Normalise each block to 100 (fpfh.hpp:161-177) and copy out per query.
   for (std::size_t i = 0; i < out.size(); ++i) {
     const std::uint32_t s = query_slot_[i];
     Fpfh& o = out[i];
-    if constexpr (kFloat) {
+    if constexpr (std::is_same_v<S, float>) {
       const Fpfh& acc = acc_f_[s];
       for (int blk = 0; blk < 3; ++blk) {
         const double sum = sum_d_[s][static_cast<std::size_t>(blk)];
@@ -376,6 +341,54 @@ Status FpfhEstimator::compute(const FpfhInputs<S>& in, const FpfhConfig& cfg, st
       }
     }
   }
+}
+
+template <class S>
+Status FpfhEstimator::compute(const FpfhInputs<S>& in, const FpfhConfig& cfg, std::span<Fpfh> out,
+                              DescriptorStats& stats) {
+  constexpr bool kFloat = std::is_same_v<S, float>;
+  if (const Status ps = prepare(in, out.size()); ps != Status::Ok) return ps;
+  const RadiusGrid& grid = *in.grid;
+  const std::uint32_t n = grid.size();
+  const auto n_slots = static_cast<std::uint32_t>(slot_pos_.size());
+  stats.spfh_points += mark_needed(grid);
+  // The queries, for the scatter (their grid index = accumulator slot).
+  const auto pts = grid.sorted_points();
+  key_pts_.resize(n_slots);
+  for (std::uint32_t s = 0; s < n_slots; ++s) key_pts_[s] = pts[slot_pos_[s]];
+  if (const Status ks = key_grid_.build(key_pts_.span(), grid.radius(), 1); ks != Status::Ok) return ks;
+
+  // Fixed-point weighting scale: d2 in units of (r / 2^16)^2 (about 2^32 at the radius).
+  int wshift = 0;
+  if constexpr (!kFloat) {
+    const double r_raw = static_cast<double>(grid.radius()) / in.unit_m * static_cast<double>(Q2_29::kOne);
+    const auto r2_raw = static_cast<std::uint64_t>(r_raw * r_raw);
+    wshift = std::max(0, floor_log2(r2_raw) - 32);
+  }
+  for (std::uint32_t j = 0; j < n; ++j) {
+    // 1. The pairs of j with the points after it.
+    count_pairs(j, in);
+    if (!needed_[j]) continue;
+    // 2. SPFH(j) is complete (pairs with t < j were seen at t's turn). k includes j itself.
+    const std::uint32_t k = pairs_[j] + 1;
+    if (k > 65536) ++stats.spfh_count_saturated;
+    if (k <= 1) continue;  // an isolated point's SPFH is all zeros
+    near_.clear();
+    key_grid_.for_each_neighbour(pts[j], [&](std::uint32_t s, float d2) {
+      // d2 is the same float as PCL's query-to-neighbour distance (squares of negated
+      // differences); d2 == 0 is the query itself or a duplicate of it: skipped (fpfh.hpp:132).
+      if (d2 == 0.0f) return;
+      const std::uint32_t slot = key_grid_.original_index(s);
+      if (!near_.push_back(Near{slot, slot_pos_[slot], d2})) ++stats.keypoint_neighbour_overflow;
+    });
+    if (near_.empty()) continue;
+    // 3. Its weighted share into the FPFH of every query within r.
+    if constexpr (kFloat)
+      spread_float(counts_[j], k, cfg);
+    else
+      spread_fixed(counts_[j], k, in.pos[j], in.pos.data(), wshift);
+  }
+  normalise_out<S>(out);
   return Status::Ok;
 }
 

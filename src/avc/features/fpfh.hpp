@@ -93,6 +93,21 @@ class FpfhEstimator {
   Batch batch_;
   FixedVector<float> prefix_;  // repeated-addition values 0, incr, incr+incr, ...
   void flush_batch(std::uint32_t j, const Vec3<float>* P, const Vec3<float>* N);
+  // The steps of compute():
+  /// Checks the inputs against the reserved sizes; one accumulator slot per distinct query.
+  template <class S>
+  Status prepare(const FpfhInputs<S>& in, std::size_t n_out);
+  /// Marks the points within r of a query (their SPFH is needed), zeroes their counts; returns how many.
+  std::uint32_t mark_needed(const RadiusGrid& grid);
+  /// Pairs {j, t > j}: counted for both ends, binned into the SPFH of each end that needs it.
+  template <class S>
+  void count_pairs(std::uint32_t j, const FpfhInputs<S>& in);
+  /// SPFH(j) (counts cj over k points) added to each query in near_, weighted by 1/d2.
+  void spread_float(const Counts& cj, std::uint32_t k, const FpfhConfig& cfg);
+  void spread_fixed(const Counts& cj, std::uint32_t k, const Vec3<Q2_29>& a, const Vec3<Q2_29>* P, int wshift);
+  /// Each block normalised to 100, copied out per query.
+  template <class S>
+  void normalise_out(std::span<Fpfh> out) const;
   PairTables<float, kFpfhBins> tab_f_;
   PairTables<Q2_29, kFpfhBins> tab_q_;
   bool tables_ready_ = false;
