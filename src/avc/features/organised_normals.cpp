@@ -27,27 +27,36 @@ struct Diff {
   float x, y, z;
 };
 
+// Differences (initAverage3DGradientMethod, 136-177): zero (finite) outside rows 1..H-2,
+// columns 1..W-2.
+Diff diff_x(const OrganisedView& view, std::uint32_t y, std::uint32_t c) {
+  const std::uint32_t W = view.width, H = view.height;
+  if (y < 1 || y + 2 > H || c < 1 || c + 2 > W) return Diff{0.f, 0.f, 0.f};
+  const PointXYZ& r = view.points[std::size_t{y} * W + c + 1];
+  const PointXYZ& l = view.points[std::size_t{y} * W + c - 1];
+  return Diff{r.x - l.x, r.y - l.y, r.z - l.z};
+}
+
+Diff diff_y(const OrganisedView& view, std::uint32_t y, std::uint32_t c) {
+  const std::uint32_t W = view.width, H = view.height;
+  if (y < 1 || y + 2 > H || c < 1 || c + 2 > W) return Diff{0.f, 0.f, 0.f};
+  const PointXYZ& d = view.points[std::size_t{y + 1} * W + c];
+  const PointXYZ& u = view.points[std::size_t{y - 1} * W + c];
+  return Diff{d.x - u.x, d.y - u.y, d.z - u.z};
+}
+
 }  // namespace
 
-Status IntegralImageNormals::compute(const OrganisedView& view, const NormalConfig& cfg, std::span<Normal> out) {
+void IntegralImageNormals::build_depth_change(const OrganisedView& view, const NormalConfig& cfg) {
+  // Depth-change map (integral_image_normal.hpp:707-735).
   const std::uint32_t W = view.width, H = view.height;
-  if (view.points == nullptr || W == 0 || H == 0 || out.size() != view.size()) return Status::InvalidArgument;
-  if (W > max_w_ || H > max_h_) return Status::Overflow;
-  if (!(cfg.normal_smoothing_size >= 0.f) || cfg.normal_smoothing_size > static_cast<float>(max_rect_))
-    return Status::Overflow;
-  const std::size_t N = view.size();
   const PointXYZ* P = view.points;
-  const Normal bad = undefined_normal();
-  for (Normal& n : out) n = bad;
-
   const auto depth_of = [&](const PointXYZ& p) {
     if (cfg.integral_depth == IntegralDepth::PointZ) return p.z;
     const float dx = p.x - cfg.viewpoint_m.x, dy = p.y - cfg.viewpoint_m.y, dz = p.z - cfg.viewpoint_m.z;
     return std::sqrt((dx * dx + dy * dy) + dz * dz);
   };
-
-  // 1. Depth-change map (integral_image_normal.hpp:707-735).
-  depth_change_.resize(N);
+  depth_change_.resize(view.size());
   std::fill(depth_change_.begin(), depth_change_.end(), std::uint8_t{255});
   std::uint8_t* dc = depth_change_.data();
   for (std::uint32_t ri = 0; ri + 1 < H; ++ri) {
@@ -67,9 +76,14 @@ Status IntegralImageNormals::compute(const OrganisedView& view, const NormalConf
       }
     }
   }
+}
 
-  // 2. Distance map, two chamfer passes over the flat array exactly as PCL (737-790); the
-  //    row-end reads wrap into the neighbouring row like PCL's pointer arithmetic.
+void IntegralImageNormals::build_distance_map(std::uint32_t W, std::uint32_t H) {
+  // Distance map, two chamfer passes over the flat array exactly as PCL (737-790); the row-end
+  // reads wrap into the neighbouring row like PCL's pointer arithmetic. With H == 1, PCL's second
+  // pass starts at row H-2 = -1: nothing; same here.
+  const std::size_t N = std::size_t{W} * H;
+  const std::uint8_t* dc = depth_change_.data();
   distance_.resize(N);
   float* dm = distance_.data();
   for (std::size_t i = 0; i < N; ++i) dm[i] = dc[i] == 0 ? 0.0f : static_cast<float>(W + H);
@@ -99,83 +113,83 @@ Status IntegralImageNormals::compute(const OrganisedView& view, const NormalConf
       if (mn < center) cur[ci] = mn;
     }
   }
-  if (H == 1 && W >= 1) {
-    // PCL's second pass starts at row H-2 = -1: nothing; same here.
-  }
+}
 
+void IntegralImageNormals::add_integral_row(const OrganisedView& view, std::uint32_t y, bool is_x) {
+  // Integral images (integral_image2D.hpp computeIntegralImages), one ring of rows.
+  double* img = is_x ? ring_dx_.data() : ring_dy_.data();
+  std::uint32_t* cnt = is_x ? ring_cx_.data() : ring_cy_.data();
+  const std::size_t cur = ring_slot(y), prev = ring_slot(y - 1);
+  for (int k = 0; k < 3; ++k) img[cur * 3 + static_cast<std::size_t>(k)] = 0.0;
+  cnt[cur] = 0;
+  for (std::uint32_t c = 0; c < view.width; ++c) {
+    for (int k = 0; k < 3; ++k) {
+      const std::size_t o = static_cast<std::size_t>(k);
+      img[(cur + c + 1) * 3 + o] = img[(prev + c + 1) * 3 + o] + img[(cur + c) * 3 + o] - img[(prev + c) * 3 + o];
+    }
+    cnt[cur + c + 1] = cnt[prev + c + 1] + cnt[cur + c] - cnt[prev + c];
+    const Diff d = is_x ? diff_x(view, y - 1, c) : diff_y(view, y - 1, c);
+    if (std::isfinite(d.x + (d.y + d.z))) {
+      img[(cur + c + 1) * 3 + 0] += static_cast<double>(d.x);
+      img[(cur + c + 1) * 3 + 1] += static_cast<double>(d.y);
+      img[(cur + c + 1) * 3 + 2] += static_cast<double>(d.z);
+      ++cnt[cur + c + 1];
+    }
+  }
+}
+
+Status IntegralImageNormals::compute(const OrganisedView& view, const NormalConfig& cfg, std::span<Normal> out) {
+  const std::uint32_t W = view.width, H = view.height;
+  if (view.points == nullptr || W == 0 || H == 0 || out.size() != view.size()) return Status::InvalidArgument;
+  if (W > max_w_ || H > max_h_) return Status::Overflow;
+  if (!(cfg.normal_smoothing_size >= 0.f) || cfg.normal_smoothing_size > static_cast<float>(max_rect_))
+    return Status::Overflow;
+  const Normal bad = undefined_normal();
+  for (Normal& n : out) n = bad;
+  build_depth_change(view, cfg);  // 1.
+  build_distance_map(W, H);       // 2.
   const auto border = static_cast<std::uint32_t>(static_cast<int>(cfg.normal_smoothing_size));
   if (H <= 2 * border || W <= 2 * border) return Status::Ok;  // every pixel is border: all NaN
 
-  // 3. Differences (initAverage3DGradientMethod, 136-177): zero (finite) outside rows 1..H-2,
-  //    columns 1..W-2.
-  const auto diff_x = [&](std::uint32_t y, std::uint32_t c) {
-    if (y < 1 || y + 2 > H || c < 1 || c + 2 > W) return Diff{0.f, 0.f, 0.f};
-    const PointXYZ& r = P[std::size_t{y} * W + c + 1];
-    const PointXYZ& l = P[std::size_t{y} * W + c - 1];
-    return Diff{r.x - l.x, r.y - l.y, r.z - l.z};
-  };
-  const auto diff_y = [&](std::uint32_t y, std::uint32_t c) {
-    if (y < 1 || y + 2 > H || c < 1 || c + 2 > W) return Diff{0.f, 0.f, 0.f};
-    const PointXYZ& d = P[std::size_t{y + 1} * W + c];
-    const PointXYZ& u = P[std::size_t{y - 1} * W + c];
-    return Diff{d.x - u.x, d.y - u.y, d.z - u.z};
-  };
-
-  // 4. Integral images (integral_image2D.hpp computeIntegralImages), one ring of rows.
-  const std::uint32_t R = max_rect_ + 2, W1 = W + 1;
+  // 3. The integral images of the x and y differences, a ring of max_rect + 2 rows; row 0 = zeros.
+  ring_rows_ = max_rect_ + 2;
+  ring_w1_ = W + 1;
+  const std::uint32_t R = ring_rows_, W1 = ring_w1_;
   ring_dx_.resize(std::size_t{R} * W1 * 3);
   ring_dy_.resize(std::size_t{R} * W1 * 3);
   ring_cx_.resize(std::size_t{R} * W1);
   ring_cy_.resize(std::size_t{R} * W1);
-  double* img_x = ring_dx_.data();
-  double* img_y = ring_dy_.data();
-  std::uint32_t* icx = ring_cx_.data();
-  std::uint32_t* icy = ring_cy_.data();
-  const auto slot = [&](std::uint32_t y) { return std::size_t{y % R} * W1; };
-  // Row 0 = zeros.
-  std::fill(img_x + slot(0) * 3, img_x + (slot(0) + W1) * 3, 0.0);
-  std::fill(img_y + slot(0) * 3, img_y + (slot(0) + W1) * 3, 0.0);
-  std::fill(icx + slot(0), icx + slot(0) + W1, 0u);
-  std::fill(icy + slot(0), icy + slot(0) + W1, 0u);
+  const double* img_x = ring_dx_.data();
+  const double* img_y = ring_dy_.data();
+  const std::uint32_t* icx = ring_cx_.data();
+  const std::uint32_t* icy = ring_cy_.data();
+  std::fill(ring_dx_.data() + ring_slot(0) * 3, ring_dx_.data() + (ring_slot(0) + W1) * 3, 0.0);
+  std::fill(ring_dy_.data() + ring_slot(0) * 3, ring_dy_.data() + (ring_slot(0) + W1) * 3, 0.0);
+  std::fill(ring_cx_.data() + ring_slot(0), ring_cx_.data() + ring_slot(0) + W1, 0u);
+  std::fill(ring_cy_.data() + ring_slot(0), ring_cy_.data() + ring_slot(0) + W1, 0u);
   std::uint32_t computed = 0;  // integral rows 0..computed are available
-  const auto add_row = [&](double* img, std::uint32_t* cnt, std::uint32_t y, bool is_x) {
-    const std::size_t cur = slot(y), prev = slot(y - 1);
-    for (int k = 0; k < 3; ++k) img[cur * 3 + static_cast<std::size_t>(k)] = 0.0;
-    cnt[cur] = 0;
-    for (std::uint32_t c = 0; c < W; ++c) {
-      for (int k = 0; k < 3; ++k) {
-        const std::size_t o = static_cast<std::size_t>(k);
-        img[(cur + c + 1) * 3 + o] = img[(prev + c + 1) * 3 + o] + img[(cur + c) * 3 + o] - img[(prev + c) * 3 + o];
-      }
-      cnt[cur + c + 1] = cnt[prev + c + 1] + cnt[cur + c] - cnt[prev + c];
-      const Diff d = is_x ? diff_x(y - 1, c) : diff_y(y - 1, c);
-      if (std::isfinite(d.x + (d.y + d.z))) {
-        img[(cur + c + 1) * 3 + 0] += static_cast<double>(d.x);
-        img[(cur + c + 1) * 3 + 1] += static_cast<double>(d.y);
-        img[(cur + c + 1) * 3 + 2] += static_cast<double>(d.z);
-        ++cnt[cur + c + 1];
-      }
-    }
-  };
   const auto box = [&](const double* img, std::uint32_t sx, std::uint32_t sy, std::uint32_t w, std::uint32_t h,
                        double s[3]) {
-    const std::size_t ul = slot(sy) + sx, ur = ul + w, ll = slot(sy + h) + sx, lr = ll + w;
+    const std::size_t ul = ring_slot(sy) + sx, ur = ul + w, ll = ring_slot(sy + h) + sx, lr = ll + w;
     for (std::size_t k = 0; k < 3; ++k) s[k] = img[lr * 3 + k] + img[ul * 3 + k] - img[ur * 3 + k] - img[ll * 3 + k];
   };
   const auto box_count = [&](const std::uint32_t* cnt, std::uint32_t sx, std::uint32_t sy, std::uint32_t w,
                              std::uint32_t h) {
-    const std::size_t ul = slot(sy) + sx, ur = ul + w, ll = slot(sy + h) + sx, lr = ll + w;
+    const std::size_t ul = ring_slot(sy) + sx, ur = ul + w, ll = ring_slot(sy + h) + sx, lr = ll + w;
     return cnt[lr] + cnt[ul] - cnt[ur] - cnt[ll];
   };
 
+  // 4. Per pixel: the mean gradients over a box sized by the distance map, their cross product.
+  const PointXYZ* P = view.points;
+  const float* dm = distance_.data();
   const auto rmax = static_cast<std::uint32_t>(static_cast<int>(cfg.normal_smoothing_size));
   const float smoothing_constant = cfg.normal_smoothing_size;
   for (std::uint32_t ri = border; ri < H - border; ++ri) {
     const std::uint32_t need = std::min(H, ri + rmax - rmax / 2);
     while (computed < need) {
       ++computed;
-      add_row(img_x, icx, computed, true);
-      add_row(img_y, icy, computed, false);
+      add_integral_row(view, computed, true);
+      add_integral_row(view, computed, false);
     }
     for (std::uint32_t ci = border; ci < W - border; ++ci) {
       const std::size_t index = std::size_t{ri} * W + ci;

@@ -54,6 +54,13 @@ class IntegralImageNormals {
   FixedVector<double> ring_dx_, ring_dy_;         // (max_rect + 2) rows x (W + 1) x 3
   FixedVector<std::uint32_t> ring_cx_, ring_cy_;  // finite counts, same layout
   std::uint32_t max_w_ = 0, max_h_ = 0, max_rect_ = 0;
+  std::uint32_t ring_rows_ = 1, ring_w1_ = 1;  // this image's ring: max_rect + 2 rows of W + 1
+
+  void build_depth_change(const OrganisedView& view, const NormalConfig& cfg);  // 0 where depth jumps
+  void build_distance_map(std::uint32_t W, std::uint32_t H);                    // chamfer distance to a depth change
+  /// Integral row y of the x (is_x) or y differences, from row y - 1 of the ring.
+  void add_integral_row(const OrganisedView& view, std::uint32_t y, bool is_x);
+  std::size_t ring_slot(std::uint32_t y) const { return std::size_t{y % ring_rows_} * ring_w1_; }
 };
 
 /// Neighbours of pixel (row, col) within `radius_m` (PCL membership rule) among the window
