@@ -105,9 +105,35 @@ Status DescriptorWorkspace::run(std::span<const PointXYZ> points, std::span<cons
     }
   }
 
-  // 1. Finite points (up to max_points) become the candidate surface.
-  begin(Stage::Filter);
-  for (std::size_t i = 0; i < n_use; ++i) {
+  begin(Stage::Filter);  // 1. Finite points (up to max_points) become the candidate surface.
+  filter_surface(points.first(n_use));
+  end(Stage::Filter);
+
+  begin(Stage::Normals);  // 2. Normals; 3. points with undefined normals dropped.
+  if (const Status s = surface_normals(!given_normals.empty() || organised_normals_ready); s != Status::Ok) return s;
+  drop_undefined_normals();
+  end(Stage::Normals);
+
+  begin(Stage::Keypoints);  // 4. Keypoints (or the given queries).
+  if (const Status s = pick_keypoints(queries, n_queries, n_use); s != Status::Ok) return s;
+  end(Stage::Keypoints);
+
+  begin(Stage::FpfhRows);  // 5. FPFH.
+  if (const Status s = fpfh_rows(queries != nullptr, n_queries); s != Status::Ok) return s;
+  end(Stage::FpfhRows);
+
+  begin(Stage::VfhHistogram);  // 6. VFH of the surface.
+  if (cfg_.compute_vfh && surf_pts_.size() >= 2) {
+    const Status s = vfh_est_.compute(surf_pts_.span(), surf_nrm_.span(), cfg_.vfh, cfg_.scalar, vfh_, &stats_);
+    if (s != Status::Ok) return s;
+    vfh_valid_ = true;
+  }
+  end(Stage::VfhHistogram);
+  return Status::Ok;
+}
+
+void DescriptorWorkspace::filter_surface(std::span<const PointXYZ> points) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
     if (!is_finite(points[i])) {
       ++stats_.points_nonfinite;
       continue;
@@ -118,30 +144,34 @@ Status DescriptorWorkspace::run(std::span<const PointXYZ> points, std::span<cons
     }
     (void)surf_idx_.push_back(static_cast<std::uint32_t>(i));
   }
+}
+
+Status DescriptorWorkspace::surface_normals(bool normals_ready) {
   const std::size_t n_cand = surf_pts_.size();
-  end(Stage::Filter);
-
-  // 2. Normals.
-  begin(Stage::Normals);
   surf_nrm_.resize(n_cand);
-  if (!given_normals.empty() || organised_normals_ready) {
+  if (normals_ready) {
     for (std::size_t j = 0; j < n_cand; ++j) surf_nrm_[j] = normals_[surf_idx_[j]];
-  } else if (n_cand > 0) {
-    // Straight into surf_nrm_ (the searches read only the points), then per input point.
-    if (cfg_.normals.neighbour_order == NeighbourOrder::Flann) {
-      const Status s = flann_.build(surf_pts_.span());
-      if (s != Status::Ok) return s;
-      pca_normals(flann_, surf_pts_.span(), cfg_.normals.radius_m, cfg_.normals.viewpoint_m, surf_nrm_.span());
-    } else {
-      const Status s = grid_.build(surf_pts_.span(), cfg_.normals.radius_m);
-      if (s != Status::Ok) return s;
-      if (grid_.coarsened()) ++stats_.grid_coarsened;
-      pca_normals(grid_, cfg_.normals.viewpoint_m, surf_nrm_.span());
-    }
-    for (std::size_t j = 0; j < n_cand; ++j) normals_[surf_idx_[j]] = surf_nrm_[j];
+    return Status::Ok;
   }
+  if (n_cand == 0) return Status::Ok;
+  // Straight into surf_nrm_ (the searches read only the points), then per input point.
+  if (cfg_.normals.neighbour_order == NeighbourOrder::Flann) {
+    const Status s = flann_.build(surf_pts_.span());
+    if (s != Status::Ok) return s;
+    pca_normals(flann_, surf_pts_.span(), cfg_.normals.radius_m, cfg_.normals.viewpoint_m, surf_nrm_.span());
+  } else {
+    const Status s = grid_.build(surf_pts_.span(), cfg_.normals.radius_m);
+    if (s != Status::Ok) return s;
+    if (grid_.coarsened()) ++stats_.grid_coarsened;
+    pca_normals(grid_, cfg_.normals.viewpoint_m, surf_nrm_.span());
+  }
+  for (std::size_t j = 0; j < n_cand; ++j) normals_[surf_idx_[j]] = surf_nrm_[j];
+  return Status::Ok;
+}
 
-  // 3. Drop points with undefined normals (in place, order kept).
+void DescriptorWorkspace::drop_undefined_normals() {
+  // In place, order kept.
+  const std::size_t n_cand = surf_pts_.size();
   std::size_t m = 0;
   for (std::size_t j = 0; j < n_cand; ++j) {
     if (!is_defined(surf_nrm_[j])) {
@@ -157,10 +187,10 @@ Status DescriptorWorkspace::run(std::span<const PointXYZ> points, std::span<cons
   surf_nrm_.resize(m);
   surf_idx_.resize(m);
   stats_.points_used = static_cast<std::uint32_t>(m);
-  end(Stage::Normals);
+}
 
-  // 4. Keypoints (or the given queries).
-  begin(Stage::Keypoints);
+Status DescriptorWorkspace::pick_keypoints(const std::uint32_t* queries, std::size_t n_queries, std::size_t n_use) {
+  const std::size_t m = surf_pts_.size();
   if (queries != nullptr) {
     input_to_surf_.resize(n_use);
     std::fill(input_to_surf_.begin(), input_to_surf_.end(), -1);
@@ -172,26 +202,26 @@ Status DescriptorWorkspace::run(std::span<const PointXYZ> points, std::span<cons
       (void)key_input_.push_back(q);
       if (ok) (void)key_surf_.push_back(static_cast<std::uint32_t>(input_to_surf_[q]));
     }
-  } else if (cfg_.compute_fpfh && m > 0) {
-    std::uint32_t dropped = 0;
-    const Status s = sampler_.sample(surf_pts_.span(), cfg_.keypoints.leaf_m, key_surf_, &dropped);
-    if (s == Status::Overflow) {
-      stats_.voxel_overflow = 1;
-      key_surf_.clear();
-    } else if (s != Status::Ok) {
-      return s;
-    }
-    stats_.keypoints_over_capacity = dropped;
-    for (std::uint32_t k : key_surf_) {
-      (void)key_input_.push_back(surf_idx_[k]);
-      (void)key_valid_.push_back(1);
-    }
+    return Status::Ok;
   }
+  if (!cfg_.compute_fpfh || m == 0) return Status::Ok;
+  std::uint32_t dropped = 0;
+  const Status s = sampler_.sample(surf_pts_.span(), cfg_.keypoints.leaf_m, key_surf_, &dropped);
+  if (s == Status::Overflow) {
+    stats_.voxel_overflow = 1;
+    key_surf_.clear();
+  } else if (s != Status::Ok) {
+    return s;
+  }
+  stats_.keypoints_over_capacity = dropped;
+  for (std::uint32_t k : key_surf_) {
+    (void)key_input_.push_back(surf_idx_[k]);
+    (void)key_valid_.push_back(1);
+  }
+  return Status::Ok;
+}
 
-  end(Stage::Keypoints);
-
-  // 5. FPFH.
-  begin(Stage::FpfhRows);
+Status DescriptorWorkspace::fpfh_rows(bool given_queries, std::size_t n_queries) {
   if (cfg_.compute_fpfh && !key_surf_.empty()) {
     const Status s = grid_.build(surf_pts_.span(), cfg_.fpfh.radius_m);
     if (s != Status::Ok) return s;
@@ -201,7 +231,7 @@ Status DescriptorWorkspace::run(std::span<const PointXYZ> points, std::span<cons
     if (f != Status::Ok) return f;
   }
   // Expand to one row per query (NaN for dropped queries), in place from the back.
-  if (queries != nullptr && cfg_.compute_fpfh) {
+  if (given_queries && cfg_.compute_fpfh) {
     std::size_t v = fpfh_.size();
     (void)fpfh_.resize(n_queries);
     Fpfh nan_row;
@@ -209,16 +239,6 @@ Status DescriptorWorkspace::run(std::span<const PointXYZ> points, std::span<cons
     for (std::size_t i = n_queries; i-- > 0;) fpfh_[i] = key_valid_[i] ? fpfh_[--v] : nan_row;
   }
   stats_.keypoints = static_cast<std::uint32_t>(key_surf_.size());
-  end(Stage::FpfhRows);
-
-  // 6. VFH of the surface.
-  begin(Stage::VfhHistogram);
-  if (cfg_.compute_vfh && m >= 2) {
-    const Status s = vfh_est_.compute(surf_pts_.span(), surf_nrm_.span(), cfg_.vfh, cfg_.scalar, vfh_, &stats_);
-    if (s != Status::Ok) return s;
-    vfh_valid_ = true;
-  }
-  end(Stage::VfhHistogram);
   return Status::Ok;
 }
 

@@ -77,6 +77,12 @@ class DescriptorWorkspace {
              std::size_t n_queries, bool organised_normals_ready);
   template <class S>
   Status run_fpfh();
+  // The steps of run():
+  void filter_surface(std::span<const PointXYZ> points);  // finite points -> surf_pts_ / surf_idx_
+  Status surface_normals(bool normals_ready);             // copied from normals_, or PCA
+  void drop_undefined_normals();                          // keeps the order; sets points_used
+  Status pick_keypoints(const std::uint32_t* queries, std::size_t n_queries, std::size_t n_use);
+  Status fpfh_rows(bool given_queries, std::size_t n_queries);  // one row per keypoint or query
 
   DescriptorConfig cfg_;
   RadiusGrid grid_;
