@@ -40,8 +40,9 @@ void put_u32s(std::vector<std::uint8_t>& out, std::uint32_t at, const std::vecto
 
 std::uint32_t ModelData::geom_dims() const { return geom_dims_of(geom_layout, geom_profile_bins); }
 
-Status build_blob(const ModelData& m, std::vector<std::uint8_t>* out, std::span<char> message) {
-  if (!message.empty()) message[0] = '\0';
+namespace {
+
+Status check_model(const ModelData& m, std::span<char> message) {
   const std::size_t C = m.class_ids.size();
   const std::size_t K = m.vocab_size;
   const std::size_t G = m.geom_dims();
@@ -76,12 +77,19 @@ Status build_blob(const ModelData& m, std::vector<std::uint8_t>* out, std::span<
   if (!(m.min_confidence >= 0.f && m.min_confidence <= 1.f)) {  // NaN fails too
     return invalid(message, "minimum confidence %g outside [0, 1]", static_cast<double>(m.min_confidence));
   }
+  return Status::Ok;
+}
 
-  struct Sec {
-    SectionId id;
-    std::uint64_t count, elem;
-  };
-  const std::array<Sec, kNumSections> secs = {{
+struct Sec {
+  SectionId id;
+  std::uint64_t count, elem;
+};
+
+// The sections in file order, with their element counts and sizes.
+std::array<Sec, kNumSections> section_list(const ModelData& m) {
+  const std::size_t C = m.class_ids.size(), K = m.vocab_size, G = m.geom_dims(), D = m.feature_dims(),
+                    N = m.vfh_labels.size();
+  return {{
       {SectionId::Params, m.params.size(), kParamEntryBytes},
       {SectionId::Classes, C, kClassNameBytes},
       {SectionId::Vocabulary, K, 4 * kFpfhDims},
@@ -96,20 +104,11 @@ Status build_blob(const ModelData& m, std::vector<std::uint8_t>* out, std::span<
       {SectionId::VfhDatabase, N, 4 * kVfhDims},
       {SectionId::VfhLabels, N, 4},
   }};
-  const std::uint32_t table_offset = kHeaderBytes;
-  std::uint64_t pos = table_offset + kNumSections * kSectionEntryBytes;
-  std::array<std::uint32_t, kNumSections> offsets{};
-  for (std::size_t s = 0; s < secs.size(); ++s) {
-    pos = align_up(pos);
-    offsets[s] = static_cast<std::uint32_t>(pos);
-    pos += secs[s].count * secs[s].elem;
-  }
-  const std::uint64_t total = pos + kCrcBytes;
-  if (total > kMaxBlobBytes)
-    return invalid(message, "model would be %llu bytes", static_cast<unsigned long long>(total));
+}
 
-  std::vector<std::uint8_t>& o = *out;
-  o.assign(static_cast<std::size_t>(total), 0);
+void write_header(const ModelData& m, std::uint64_t total, std::uint32_t table_offset, std::vector<std::uint8_t>& o) {
+  const std::size_t C = m.class_ids.size(), K = m.vocab_size, G = m.geom_dims(), D = m.feature_dims(),
+                    N = m.vfh_labels.size();
   std::memcpy(&o[hdr::kMagic], kMagic.data(), kMagic.size());
   store_u16le(&o[hdr::kVersion], kFormatVersion);
   store_u16le(&o[hdr::kHeaderSize], static_cast<std::uint16_t>(kHeaderBytes));
@@ -137,7 +136,12 @@ Status build_blob(const ModelData& m, std::vector<std::uint8_t>* out, std::span<
   store_f32le(&o[hdr::kSoftmaxT], m.softmax_temperature);
   store_u32le(&o[hdr::kTrainVehicles], m.train_vehicles);
   store_f32le(&o[hdr::kMinConfidence], m.min_confidence);
+}
 
+void write_sections(const ModelData& m, const std::array<Sec, kNumSections>& secs,
+                    const std::array<std::uint32_t, kNumSections>& offsets, std::uint32_t table_offset,
+                    std::vector<std::uint8_t>& o) {
+  const std::size_t C = m.class_ids.size();
   for (std::size_t s = 0; s < secs.size(); ++s) {
     std::uint8_t* e = &o[table_offset + s * kSectionEntryBytes];
     store_u32le(e, static_cast<std::uint32_t>(secs[s].id));
@@ -173,7 +177,29 @@ Status build_blob(const ModelData& m, std::vector<std::uint8_t>* out, std::span<
   put_f32s(o, offsets[10], m.geom_scale);
   put_f32s(o, offsets[11], m.vfh_database);
   put_u32s(o, offsets[12], m.vfh_labels);
+}
 
+}  // namespace
+
+Status build_blob(const ModelData& m, std::vector<std::uint8_t>* out, std::span<char> message) {
+  if (!message.empty()) message[0] = '\0';
+  if (const Status s = check_model(m, message); s != Status::Ok) return s;
+  const std::array<Sec, kNumSections> secs = section_list(m);
+  const std::uint32_t table_offset = kHeaderBytes;
+  std::uint64_t pos = table_offset + kNumSections * kSectionEntryBytes;
+  std::array<std::uint32_t, kNumSections> offsets{};
+  for (std::size_t s = 0; s < secs.size(); ++s) {
+    pos = align_up(pos);
+    offsets[s] = static_cast<std::uint32_t>(pos);
+    pos += secs[s].count * secs[s].elem;
+  }
+  const std::uint64_t total = pos + kCrcBytes;
+  if (total > kMaxBlobBytes)
+    return invalid(message, "model would be %llu bytes", static_cast<unsigned long long>(total));
+  std::vector<std::uint8_t>& o = *out;
+  o.assign(static_cast<std::size_t>(total), 0);
+  write_header(m, total, table_offset, o);
+  write_sections(m, secs, offsets, table_offset, o);
   const std::size_t body = static_cast<std::size_t>(total - kCrcBytes);
   store_u64le(&o[hdr::kContentHash], fnv1a64(&o[kHeaderBytes], body - kHeaderBytes));
   store_u32le(&o[body], rec::crc32(std::span<const std::uint8_t>(o.data(), body)));
