@@ -56,31 +56,40 @@ RejectChoice choose_reject_threshold(const SvmResult& svm, const BuildOptions& o
   return r;
 }
 
-}  // namespace
-
-std::string build_model(const std::vector<Sample>& all, const BuildOptions& opt, const features::DescriptorConfig& desc,
-                        const cloud::FrontEndConfig& fe, model::ModelData* out) {
+/// The usable training vehicles and their classes, shared by the steps of build_model().
+struct Training {
   std::vector<const Sample*> samples;
+  std::vector<int> class_ids;    // model class -> global class, in global order
+  std::vector<int> model_class;  // global class -> model class (-1: absent)
+  std::size_t C = 0, K = 0;
+  int class_of(const Sample* s) const { return model_class[static_cast<std::size_t>(s->class_id)]; }
+};
+
+std::string pick_samples(const std::vector<Sample>& all, const BuildOptions& opt, Training* t) {
   for (const Sample& s : all) {
-    if (s.ok) samples.push_back(&s);
+    if (s.ok) t->samples.push_back(&s);
   }
-  if (samples.size() < 2) return "fewer than 2 usable training vehicles";
+  if (t->samples.size() < 2) return "fewer than 2 usable training vehicles";
   // Model classes: those present, in global order.
-  std::vector<int> class_ids;
   for (int c = 0; c < kNumClasses; ++c) {
-    if (std::any_of(samples.begin(), samples.end(), [c](const Sample* s) { return s->class_id == c; })) {
-      class_ids.push_back(c);
+    if (std::any_of(t->samples.begin(), t->samples.end(), [c](const Sample* s) { return s->class_id == c; })) {
+      t->class_ids.push_back(c);
     }
   }
-  std::vector<int> model_class(kNumClasses, -1);
-  for (std::size_t i = 0; i < class_ids.size(); ++i)
-    model_class[static_cast<std::size_t>(class_ids[i])] = static_cast<int>(i);
-  const auto C = class_ids.size();
-  const std::size_t K = opt.vocab;
+  t->model_class.assign(kNumClasses, -1);
+  for (std::size_t i = 0; i < t->class_ids.size(); ++i)
+    t->model_class[static_cast<std::size_t>(t->class_ids[i])] = static_cast<int>(i);
+  t->C = t->class_ids.size();
+  t->K = opt.vocab;
+  return "";
+}
 
-  // 1. Vocabulary: k-means++ with restarts on a seeded sample of all FPFH descriptors.
+/// 1. Vocabulary: k-means++ with restarts on a seeded sample of all FPFH descriptors.
+/// *m: the number of descriptors sampled.
+std::string train_vocabulary(const Training& t, const BuildOptions& opt, KMeansResult* km, std::size_t* m_out) {
+  const std::size_t K = t.K;
   std::size_t total = 0;
-  for (const Sample* s : samples) total += s->desc.fpfh.size() / 33;
+  for (const Sample* s : t.samples) total += s->desc.fpfh.size() / 33;
   if (total < K) return "only " + std::to_string(total) + " FPFH descriptors for a vocabulary of " + std::to_string(K);
   std::vector<std::uint32_t> pick(total);
   for (std::size_t i = 0; i < total; ++i) pick[i] = static_cast<std::uint32_t>(i);
@@ -91,16 +100,14 @@ std::string build_model(const std::vector<Sample>& all, const BuildOptions& opt,
   std::sort(pick.begin(), pick.end());
   std::vector<float> data;
   data.reserve(m * 33);
-  {
-    std::size_t g = 0, next = 0;
-    for (const Sample* s : samples) {
-      const std::size_t nd = s->desc.fpfh.size() / 33;
-      for (std::size_t d = 0; d < nd && next < m; ++d, ++g) {
-        if (pick[next] == g) {
-          data.insert(data.end(), s->desc.fpfh.begin() + static_cast<std::ptrdiff_t>(d * 33),
-                      s->desc.fpfh.begin() + static_cast<std::ptrdiff_t>((d + 1) * 33));
-          ++next;
-        }
+  std::size_t g = 0, next = 0;
+  for (const Sample* s : t.samples) {
+    const std::size_t nd = s->desc.fpfh.size() / 33;
+    for (std::size_t d = 0; d < nd && next < m; ++d, ++g) {
+      if (pick[next] == g) {
+        data.insert(data.end(), s->desc.fpfh.begin() + static_cast<std::ptrdiff_t>(d * 33),
+                    s->desc.fpfh.begin() + static_cast<std::ptrdiff_t>((d + 1) * 33));
+        ++next;
       }
     }
   }
@@ -113,35 +120,47 @@ std::string build_model(const std::vector<Sample>& all, const BuildOptions& opt,
                opt.restarts, static_cast<unsigned long long>(opt.seed));
   const auto t0 = std::chrono::steady_clock::now();
   int last_r = -1;
-  const KMeansResult km = kmeans(data, ko, [&](int r, int it, double inertia) {
+  *km = kmeans(data, ko, [&](int r, int it, double inertia) {
     if (r != last_r || it % 10 == 0) {
       std::fprintf(stderr, "  restart %d/%d iteration %2d inertia %.6g (%.0f s)\n", r + 1, opt.restarts, it, inertia,
                    std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
       last_r = r;
     }
   });
-  if (km.centres.size() != K * 33) return "k-means failed";
-  std::fprintf(stderr, "k-means: best restart %d, inertia %.6g\n", km.best_restart + 1, km.inertia);
+  if (km->centres.size() != K * 33) return "k-means failed";
+  std::fprintf(stderr, "k-means: best restart %d, inertia %.6g\n", km->best_restart + 1, km->inertia);
+  *m_out = m;
+  return "";
+}
 
-  // 2. Words by the device's own KD-tree; document frequencies; idf (eq. 2).
+/// 2. Words by the device's own KD-tree; document frequencies; idf (eq. 2) into out->idf; the
+/// tf-idf vector of every training vehicle.
+std::string tfidf_vectors(const Training& t, const KMeansResult& km, model::ModelData* out,
+                          std::vector<std::vector<float>>* tfidf) {
+  const std::size_t K = t.K;
   bow::Vocabulary vocab;
   vocab.reserve(K);
   if (vocab.load(km.centres) != Status::Ok) return "vocabulary load failed";
-  std::vector<std::vector<std::uint32_t>> counts(samples.size(), std::vector<std::uint32_t>(K, 0));
+  std::vector<std::vector<std::uint32_t>> counts(t.samples.size(), std::vector<std::uint32_t>(K, 0));
   std::vector<std::uint32_t> df(K, 0);
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const auto& f = samples[i]->desc.fpfh;
+  for (std::size_t i = 0; i < t.samples.size(); ++i) {
+    const auto& f = t.samples[i]->desc.fpfh;
     for (std::size_t d = 0; d < f.size() / 33; ++d) ++counts[i][vocab.nearest(&f[d * 33])];
     for (std::size_t w = 0; w < K; ++w) df[w] += counts[i][w] > 0 ? 1u : 0u;
   }
-  const auto N = static_cast<std::uint32_t>(samples.size());
+  const auto N = static_cast<std::uint32_t>(t.samples.size());
   out->idf.resize(K);
   for (std::size_t w = 0; w < K; ++w) out->idf[w] = bow::idf_weight(N, df[w]);
-  std::vector<std::vector<float>> tfidf(samples.size(), std::vector<float>(K));
-  for (std::size_t i = 0; i < samples.size(); ++i) bow::tfidf_histogram(counts[i], out->idf, tfidf[i]);
+  tfidf->assign(t.samples.size(), std::vector<float>(K));
+  for (std::size_t i = 0; i < t.samples.size(); ++i) bow::tfidf_histogram(counts[i], out->idf, (*tfidf)[i]);
+  return "";
+}
 
-  // 3. Inverted index (seed 000 §2.4): word -> (target, weight), weights = L2-normalised tf-idf
-  //    of a training vehicle, or the L2-normalised mean of a class's normalised vectors.
+/// 3. Inverted index (seed 000 §2.4): word -> (target, weight), weights = L2-normalised tf-idf
+///    of a training vehicle, or the L2-normalised mean of a class's normalised vectors.
+void build_inverted_index(const Training& t, const std::vector<std::vector<float>>& tfidf, const BuildOptions& opt,
+                          model::ModelData* out) {
+  const std::size_t C = t.C, K = t.K;
   std::vector<std::vector<float>> unit = tfidf;
   for (auto& u : unit) (void)bow::l2_normalize(u);
   std::vector<std::vector<float>> target_vec;
@@ -149,8 +168,8 @@ std::string build_model(const std::vector<Sample>& all, const BuildOptions& opt,
   if (opt.vote_targets == model::VoteTargetKind::Class) {
     target_vec.assign(C, std::vector<float>(K, 0.f));
     std::vector<std::vector<double>> sum(C, std::vector<double>(K, 0.0));
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      const auto c = static_cast<std::size_t>(model_class[static_cast<std::size_t>(samples[i]->class_id)]);
+    for (std::size_t i = 0; i < t.samples.size(); ++i) {
+      const auto c = static_cast<std::size_t>(t.class_of(t.samples[i]));
       for (std::size_t w = 0; w < K; ++w) sum[c][w] += unit[i][w];
     }
     for (std::size_t c = 0; c < C; ++c) {
@@ -160,18 +179,30 @@ std::string build_model(const std::vector<Sample>& all, const BuildOptions& opt,
     }
   } else {
     target_vec = unit;
-    for (const Sample* s : samples)
-      out->targets.push_back(static_cast<std::uint32_t>(model_class[static_cast<std::size_t>(s->class_id)]));
+    for (const Sample* s : t.samples) out->targets.push_back(static_cast<std::uint32_t>(t.class_of(s)));
   }
   out->index_offsets.push_back(0);
   for (std::size_t w = 0; w < K; ++w) {
-    for (std::size_t t = 0; t < target_vec.size(); ++t) {
-      if (target_vec[t][w] > 0.f) out->postings.push_back({static_cast<std::uint32_t>(t), target_vec[t][w]});
+    for (std::size_t tv = 0; tv < target_vec.size(); ++tv) {
+      if (target_vec[tv][w] > 0.f) out->postings.push_back({static_cast<std::uint32_t>(tv), target_vec[tv][w]});
     }
     out->index_offsets.push_back(static_cast<std::uint32_t>(out->postings.size()));
   }
+}
 
-  // 4. Feature vectors [tf-idf | VFH | geometry], per-dimension standardisation, SVM.
+/// What the classifier step chose.
+struct ClassifierChoice {
+  model::GeomLayout layout = model::GeomLayout::None;
+  SvmResult svm;
+  std::array<float, 3> block_weights{};
+};
+
+/// 4. Feature vectors [tf-idf | VFH | geometry], per-dimension standardisation, SVM (C and the
+///    block weights by cross-validation); the scaling into out.
+std::string train_classifier(const Training& t, const std::vector<std::vector<float>>& tfidf, const BuildOptions& opt,
+                             model::ModelData* out, ClassifierChoice* choice) {
+  const std::size_t C = t.C, K = t.K;
+  const auto& samples = t.samples;
   model::GeomLayout layout = opt.geom_layout;
   if (layout == model::GeomLayout::None) {
     layout = opt.source == CloudSource::FrontEnd ? model::GeomLayout::Silhouette : geometry_layout(opt.source);
@@ -179,6 +210,7 @@ std::string build_model(const std::vector<Sample>& all, const BuildOptions& opt,
   if (opt.source == CloudSource::Pcd && layout != model::GeomLayout::LwhProfile) {
     return "PCD clouds have no front-end measurements: use the cloud geometry layout";
   }
+  choice->layout = layout;
   const std::size_t G = geometry_for(layout, samples[0]->geometry, samples[0]->desc.keypoint_xyz).size();
   std::vector<std::vector<float>> raw(samples.size());
   for (std::size_t i = 0; i < samples.size(); ++i) {
@@ -193,13 +225,11 @@ std::string build_model(const std::vector<Sample>& all, const BuildOptions& opt,
   standard_scaling(raw, K, model::kVfhDims, opt.use_vfh, &base_fs);
   standard_scaling(raw, K + model::kVfhDims, G, opt.use_geometry, &base_gs);
   std::vector<int> y(samples.size());
-  for (std::size_t i = 0; i < samples.size(); ++i) y[i] = model_class[static_cast<std::size_t>(samples[i]->class_id)];
+  for (std::size_t i = 0; i < samples.size(); ++i) y[i] = t.class_of(samples[i]);
   SvmTrainOptions so;
   so.seed = opt.seed;
   so.folds = opt.folds;
   if (!opt.c_grid.empty()) so.c_grid = opt.c_grid;
-  SvmResult svm;
-  std::array<float, 3> best_w{};
   bool have = false;
   for (const std::array<float, 3>& w : opt.block_weights) {
     // Scaling pairs (offset, scale * block weight); x' = (x - offset) * scale in float, as on the device.
@@ -220,46 +250,44 @@ std::string build_model(const std::vector<Sample>& all, const BuildOptions& opt,
     }
     SvmResult r = train_svm(x, y, static_cast<int>(C), so,
                             [](const std::string& l) { std::fprintf(stderr, "  %s\n", l.c_str()); });
-    if (!have || r.cv_macro > svm.cv_macro + 1e-12) {
-      svm = std::move(r);
-      best_w = w;
+    if (!have || r.cv_macro > choice->svm.cv_macro + 1e-12) {
+      choice->svm = std::move(r);
+      choice->block_weights = w;
       out->feature_scale = fs;
       out->geom_scale = gs;
       have = true;
     }
   }
+  const std::array<float, 3>& best_w = choice->block_weights;
   if (opt.block_weights.size() > 1) {
     std::fprintf(stderr, "chose block weights tf-idf %g, VFH %g, geometry %g, C = %g (CV macro %.4f)\n",
-                 static_cast<double>(best_w[0]), static_cast<double>(best_w[1]), static_cast<double>(best_w[2]), svm.c,
-                 svm.cv_macro);
+                 static_cast<double>(best_w[0]), static_cast<double>(best_w[1]), static_cast<double>(best_w[2]),
+                 choice->svm.c, choice->svm.cv_macro);
   }
-  out->svm_weights = svm.weights;
-  out->svm_bias = svm.bias;
-  out->softmax_temperature = svm.softmax_temperature;
-  const RejectChoice reject = choose_reject_threshold(svm, opt);
-  out->min_confidence = reject.min_confidence;
+  out->svm_weights = choice->svm.weights;
+  out->svm_bias = choice->svm.bias;
+  out->softmax_temperature = choice->svm.softmax_temperature;
+  return "";
+}
 
-  // 5. VFH database (seed 000's global method), optionally capped per class in dataset order.
-  std::vector<std::uint32_t> per_class(C, 0);
-  for (const Sample* s : samples) {
-    const auto c = static_cast<std::size_t>(model_class[static_cast<std::size_t>(s->class_id)]);
+/// 5. VFH database (seed 000's global method), optionally capped per class in dataset order.
+void fill_vfh_database(const Training& t, const BuildOptions& opt, model::ModelData* out) {
+  std::vector<std::uint32_t> per_class(t.C, 0);
+  for (const Sample* s : t.samples) {
+    const auto c = static_cast<std::size_t>(t.class_of(s));
     if (opt.vfh_db_per_class && per_class[c] >= opt.vfh_db_per_class) continue;
     ++per_class[c];
     out->vfh_database.insert(out->vfh_database.end(), s->desc.vfh.begin(), s->desc.vfh.end());
     out->vfh_labels.push_back(static_cast<std::uint32_t>(c));
   }
+}
 
-  // 6. Header fields and the parameters that produced the model.
-  out->model_id = opt.model_id.empty() ? "avc-k" + std::to_string(K) + "-s" + std::to_string(opt.seed) : opt.model_id;
-  out->class_ids = class_ids;
-  out->vocab_size = static_cast<std::uint32_t>(K);
-  out->vocabulary = km.centres;
-  out->geom_layout = layout;
-  out->geom_profile_bins = static_cast<std::uint32_t>(cloud::kHeightProfileBins);
-  out->default_head = opt.default_head;
-  out->vfh_knn = std::min<std::uint32_t>(opt.vfh_knn, static_cast<std::uint32_t>(out->vfh_labels.size()));
-  out->train_vehicles = N;
-  if (!pipeline::describe_front_end(desc, fe, &out->params)) return "too many parameters";
+/// 6. The training parameters that produced the model (`train.*`, docs/model-format.md).
+bool record_training(const Training& t, const BuildOptions& opt, const KMeansResult& km, std::size_t m,
+                     const ClassifierChoice& choice, const RejectChoice& reject, model::ModelData* out) {
+  const auto N = static_cast<std::uint32_t>(t.samples.size());
+  const SvmResult& svm = choice.svm;
+  const std::array<float, 3>& best_w = choice.block_weights;
   bool ok = true;
   ok &= out->params.add_u32("train.seed", static_cast<std::uint32_t>(opt.seed));
   ok &= out->params.add_i32("train.dataset_seed", static_cast<std::int32_t>(opt.dataset_seed));
@@ -278,7 +306,7 @@ std::string build_model(const std::vector<Sample>& all, const BuildOptions& opt,
   ok &= out->params.add_f32("train.w_tfidf", best_w[0]);
   ok &= out->params.add_f32("train.w_vfh", best_w[1]);
   ok &= out->params.add_f32("train.w_geometry", best_w[2]);
-  ok &= out->params.add_u32("train.geom_layout", static_cast<std::uint32_t>(layout));
+  ok &= out->params.add_u32("train.geom_layout", static_cast<std::uint32_t>(choice.layout));
   ok &= out->params.add_f32("train.reject_target", static_cast<float>(opt.target_precision));
   ok &= out->params.add_u32("train.reject_by_hand", opt.min_confidence >= 0.f ? 1u : 0u);
   ok &= out->params.add_f32("train.reject_cv_cover", static_cast<float>(reject.coverage));
@@ -286,10 +314,42 @@ std::string build_model(const std::vector<Sample>& all, const BuildOptions& opt,
   // The sparsest sampling the model was trained on (docs/deploy.md, "Link budget"): avcd warns
   // when the configured link gives fewer cross-sections per metre at lane.max_speed_kmh.
   float min_xsec = 0.f;
-  for (const Sample* s : samples)
+  for (const Sample* s : t.samples)
     if (s->xsec_per_m > 0.f && (min_xsec == 0.f || s->xsec_per_m < min_xsec)) min_xsec = s->xsec_per_m;
   if (min_xsec > 0.f) ok &= out->params.add_f32(pipeline::kTrainMinCrossSectionsPerM, min_xsec);
-  if (!ok) return "too many parameters";
+  return ok;
+}
+
+}  // namespace
+
+std::string build_model(const std::vector<Sample>& all, const BuildOptions& opt, const features::DescriptorConfig& desc,
+                        const cloud::FrontEndConfig& fe, model::ModelData* out) {
+  Training t;
+  if (std::string e = pick_samples(all, opt, &t); !e.empty()) return e;
+  KMeansResult km;
+  std::size_t m = 0;
+  if (std::string e = train_vocabulary(t, opt, &km, &m); !e.empty()) return e;
+  std::vector<std::vector<float>> tfidf;
+  if (std::string e = tfidf_vectors(t, km, out, &tfidf); !e.empty()) return e;
+  build_inverted_index(t, tfidf, opt, out);
+  ClassifierChoice choice;
+  if (std::string e = train_classifier(t, tfidf, opt, out, &choice); !e.empty()) return e;
+  const RejectChoice reject = choose_reject_threshold(choice.svm, opt);
+  out->min_confidence = reject.min_confidence;
+  fill_vfh_database(t, opt, out);
+
+  // Header fields, the front end's and descriptors' parameters, the training's.
+  out->model_id = opt.model_id.empty() ? "avc-k" + std::to_string(t.K) + "-s" + std::to_string(opt.seed) : opt.model_id;
+  out->class_ids = t.class_ids;
+  out->vocab_size = static_cast<std::uint32_t>(t.K);
+  out->vocabulary = km.centres;
+  out->geom_layout = choice.layout;
+  out->geom_profile_bins = static_cast<std::uint32_t>(cloud::kHeightProfileBins);
+  out->default_head = opt.default_head;
+  out->vfh_knn = std::min<std::uint32_t>(opt.vfh_knn, static_cast<std::uint32_t>(out->vfh_labels.size()));
+  out->train_vehicles = static_cast<std::uint32_t>(t.samples.size());
+  if (!pipeline::describe_front_end(desc, fe, &out->params)) return "too many parameters";
+  if (!record_training(t, opt, km, m, choice, reject, out)) return "too many parameters";
   return "";
 }
 
