@@ -70,13 +70,17 @@ def main(argv):
     print(row("samples < 10", [err(t, e) for t, e, s in qual if (s.get("samples") or 0) < 10]))
     print(row("coverage < 0.9 or null", [err(t, e) for t, e, s in qual if s.get("coverage") is None or s["coverage"] < 0.9]))
     print(row("coverage >= 0.9", [err(t, e) for t, e, s in qual if s.get("coverage") is not None and s["coverage"] >= 0.9]))
+    if any("doubtful" in s for _, _, s in qual):
+        print(row("doubtful", [err(t, e) for t, e, s in qual if s.get("doubtful")]))
+        print(row("not doubtful", [err(t, e) for t, e, s in qual if not s.get("doubtful")]))
     print("largest errors:")
     for t, e in sorted(rows, key=lambda r: -err(*r))[:8]:
         s = e.get("speed_quality") or {}
         signed = (e["speed_mps"] - t["mean_speed_mps"]) / t["mean_speed_mps"]
         print(f"  {100 * signed:+6.1f} %  {t['class']:<9} {t.get('colour', '?'):<7} {t['speed_profile'].get('kind', '?'):<12}"
               f" true {3.6 * t['mean_speed_mps']:5.1f} km/h, avcd {3.6 * e['speed_mps']:5.1f} ({e['speed_source']}),"
-              f" length {t['length_m']:.1f} m; samples {s.get('samples')}, coverage {s.get('coverage')}")
+              f" length {t['length_m']:.1f} m; samples {s.get('samples')}, coverage {s.get('coverage')}"
+              + (", doubtful" if s.get("doubtful") else ""))
     return 0
 
 

@@ -40,6 +40,7 @@ Event sample_event(std::mt19937& rng) {
   const bool no_samples = rng() % 5 == 0;  // a fallback: no measurements, the quality is null
   e.speed_spread_mps = no_samples ? std::numeric_limits<float>::quiet_NaN() : 2.f * u(rng);
   e.speed_coverage = no_samples ? std::numeric_limits<float>::quiet_NaN() : u(rng);
+  e.speed_doubtful = no_samples || rng() % 3 == 0;
   e.length_m = 20.f * u(rng);
   e.width_m = 3.f * u(rng);
   e.height_m = 4.f * u(rng);
@@ -87,6 +88,7 @@ TEST(EventJson, RoundTripThroughAnIndependentParser) {
       EXPECT_NEAR(q.at("spread_mps").get<double>(), e.speed_spread_mps, 5e-4);
       EXPECT_NEAR(q.at("coverage").get<double>(), e.speed_coverage, 5e-4);
     }
+    EXPECT_EQ(q.at("doubtful").get<bool>(), e.speed_doubtful);
     EXPECT_NEAR(j.at("length_m").get<double>(), e.length_m, 5e-4);
     EXPECT_NEAR(j.at("width_m").get<double>(), e.width_m, 5e-4);
     EXPECT_NEAR(j.at("height_m").get<double>(), e.height_m, 5e-4);
@@ -110,7 +112,7 @@ TEST(EventJson, KeysInDocumentedOrder) {
   const std::string s(buf, n);
   const char* keys[] = {"\"id\"",       "\"class\"",      "\"best_guess\"", "\"confidence\"",   "\"scores\"",
                         "\"head\"",     "\"model_id\"",   "\"speed_mps\"",  "\"speed_source\"", "\"speed_quality\"",
-                        "\"samples\"",  "\"spread_mps\"", "\"coverage\"",   "\"length_m\"",     "\"width_m\"",
+                        "\"samples\"",  "\"spread_mps\"", "\"coverage\"",   "\"doubtful\"",   "\"length_m\"",     "\"width_m\"",
                         "\"height_m\"", "\"t_start_s\"",  "\"t_end_s\"",    "\"latency_ms\"",   "\"compute_ms\"",
                         "\"scans\"",    "\"points\"",     "\"truncated\"",  "\"seq\""};
   std::size_t at = 0;
@@ -189,6 +191,7 @@ TEST(EventJson, LongestEventFitsTheDocumentedMaximum) {
   e.t_start_s = e.t_end_s = -9.99e14;
   e.n_scans = e.n_points = std::numeric_limits<std::uint32_t>::max();
   e.truncated = false;
+  e.speed_doubtful = false;  // "false" is the longer
   e.seq = std::numeric_limits<std::uint64_t>::max();
   e.axles = e.raised_axles = e.trailer_axles = 255;
   for (auto& p : e.axle_positions_m) p = -9.9e14f;

@@ -10,12 +10,15 @@
 #include "avc/speed/accumulated_mean.hpp"
 #include "avc/speed/camera_speed_source.hpp"
 #include "avc/speed/kalman_cv.hpp"
+#include "camera/speed_fixtures.hpp"
 #include "support/alloc_counter.hpp"
 
 namespace {
 
 using avc::Status;
 using namespace avc::speed;
+using avc::speed::test::pass;
+using avc::speed::test::track;
 
 // --- Oracle: textbook Kalman filter with explicit matrices (long double, general products) ---
 using M2 = std::array<std::array<long double, 2>, 2>;
@@ -122,27 +125,6 @@ TEST(AccumulatedMean, MeanAndSpread) {
   EXPECT_NEAR(m.stddev(), std::sqrt(0.5), 1e-12);  // sum of squares 2 over n-1 = 4
 }
 
-SpeedTrack track(std::uint32_t id, double t0_s, double t1_s, float v, bool valid = true) {
-  SpeedTrack t;
-  t.id = id;
-  t.t_start_ns = static_cast<std::int64_t>(t0_s * 1e9);
-  t.t_end_ns = static_cast<std::int64_t>(t1_s * 1e9);
-  t.mean_speed_mps = v;
-  t.valid = valid;
-  t.measurements = valid ? 40 : 2;
-  t.issue = valid ? TrackIssue::None : TrackIssue::TooFewMeasurements;
-  t.view_x_min_m = -3.f;
-  t.view_x_max_m = 3.f;
-  t.plane_y_m = 2.f;
-  return t;
-}
-PassQuery pass(double t0_s, double t1_s) {
-  PassQuery q;
-  q.t_start_ns = static_cast<std::int64_t>(t0_s * 1e9);
-  q.t_end_ns = static_cast<std::int64_t>(t1_s * 1e9);
-  q.lateral_m = std::numeric_limits<float>::quiet_NaN();
-  return q;
-}
 
 TEST(CameraSpeedSource, MatchesByTimeThroughTheViewGeometry) {
   CameraSpeedSource src;
@@ -325,16 +307,8 @@ TEST(CameraSpeedSource, TimeWeightedPassMeanHoldsTheLastMeasurementOverALostEnd)
 // 0.571 m/s; chained to track 2: 1 m/s.
 std::vector<TrackSample> ramp_samples(double t0_s, double t1_s, double ramp_start_s, double offset_mps = 0.0,
                                       double slope = 1.0) {
-  std::vector<TrackSample> s;
-  for (int k = 0;; ++k) {
-    const double t = t0_s + 0.04 * k;
-    if (t > t1_s + 1e-9) break;
-    TrackSample x;
-    x.t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
-    x.measured_mps = static_cast<float>(offset_mps + slope * std::max(0.0, t - ramp_start_s));
-    s.push_back(x);
-  }
-  return s;
+  return avc::speed::test::samples(
+      t0_s, t1_s, [&](double t) { return offset_mps + slope * std::max(0.0, t - ramp_start_s); });
 }
 
 TEST(CameraSpeedSource, ChainsTheTracksThatContinueALongVehicle) {

@@ -4,6 +4,7 @@
 avc_add_test(camera_hal_test SOURCES camera/camera_hal_test.cpp DEPS avc::hal_camera avc::rec LABELS camera TIMEOUT 60)
 avc_add_test(gpio_test SOURCES camera/gpio_test.cpp DEPS avc::hal_gpio LABELS camera TIMEOUT 60)
 avc_add_test(speed_test SOURCES camera/speed_test.cpp DEPS avc::speed LABELS camera TIMEOUT 60)
+avc_add_test(speed_stop_test SOURCES camera/speed_stop_test.cpp DEPS avc::speed LABELS camera TIMEOUT 60)
 if(TARGET avc::vision)
   avc_add_test(vision_mask_test SOURCES camera/mask_test.cpp DEPS avc::vision LABELS camera TIMEOUT 120)
   avc_add_test(vision_gaussian_mixture_test SOURCES camera/gaussian_mixture_test.cpp DEPS avc::vision avc::opencv LABELS camera TIMEOUT 300)

@@ -54,4 +54,26 @@ TEST(FarSideHistogram, LeavesAMirrorOutAndKeepsALoneFarEdge) {
   EXPECT_NEAR(h.far_side_m(), 4.79f, bin);  // without the height: the lone edge, as for the truck
 }
 
+TEST(FarSideHistogram, OneStrayScanOfAStandingTallVehicleIsNotItsFarSide) {
+  // A white bus (3.57 m high) that stood 5 s in the scan plane (avc-sim session --vehicles 16
+  // --classes truck,van,bus,suv --motion stop_and_go --max-speed-kmh 12 --seed 9701, its 4th
+  // vehicle; the front end's per-scan supported far edges): 428 scans, its side at 3.67 m, the
+  // largest 4.38 m in one scan, the next 3.85 m. The lone-edge rule took 4.38 m (speed -9.8 %).
+  FarSideHistogram h;
+  h.reset(0.7f, 4.8f);
+  const float bin = 4.1f / static_cast<float>(FarSideHistogram::kBins);
+  for (int i = 0; i < 400; ++i) h.add(3.40f + 0.28f * static_cast<float>(i % 8) / 7.f);  // 3.40 .. 3.68 m
+  for (int i = 0; i < 27; ++i) h.add(3.70f + 0.15f * static_cast<float>(i) / 26.f);      // mirrors, noise
+  h.add(4.38f);
+  ASSERT_EQ(h.count(), 428u);
+  EXPECT_LT(h.far_side_m(3.57f), 3.9f);  // not the stray scan
+  EXPECT_GT(h.far_side_m(3.57f), 3.6f);
+  // the same vehicle with its cab's far side seen in 5 of the 428 scans (above 1 %): taken
+  h.reset(0.7f, 4.8f);
+  for (int i = 0; i < 396; ++i) h.add(3.40f + 0.28f * static_cast<float>(i % 8) / 7.f);
+  for (int i = 0; i < 27; ++i) h.add(3.70f + 0.15f * static_cast<float>(i) / 26.f);
+  for (int i = 0; i < 5; ++i) h.add(4.38f);
+  EXPECT_NEAR(h.far_side_m(3.57f), 4.38f, bin);
+}
+
 }  // namespace

@@ -19,7 +19,7 @@
 // scans (the maximum made cars 1.5-2.7 % slow), so the value below the top 6 % of the scans;
 // but when the maximum lies more than kLoneEdgeM beyond that, and the vehicle is tall, the far
 // side was seen in only a scan or two (a short cab in front of a tall box at speed) and the
-// maximum is taken.
+// maximum is taken, unless it is one scan among hundreds (a standing vehicle: kLoneEdgeMinShare).
 // Measured on avc-sim sessions (seeds 1 and 2: trucks and buses; seed 1 laser only: cars), the
 // error against the true side is -0.14 .. +0.02 m for 16 of 18 trucks and buses and 15 of 16
 // cars (docs/camera.md "Speed tail"), where the mean was 0.6-1.9 m short for every box truck and
@@ -95,13 +95,30 @@ class FarSideHistogram {
   /// 40-300 scans, one of which may hold points 1-2 m beyond its side: a bike's far side 4.79 m
   /// for 2.78, a jeep's 4.45 for 3.19, each speed 15-20 % slow).
   static constexpr float kLoneEdgeMinHeightM = 2.6f;
+  /// ... and the lone edge counts only when at least this share of the scans (at least one) lies
+  /// within kLoneEdgeBandM of it: a cab passing the plane is seen in its share of the scans, a
+  /// stray edge in one scan whatever their number (a white bus that stood 5 s in the plane:
+  /// 428 scans, one at 4.38 m, the next 3.85 m, its side 3.67 m: -9.8 %; issue 15 third round).
+  static constexpr float kLoneEdgeMinShare = 0.01f;
+  static constexpr float kLoneEdgeBandM = 0.15f;
 
   /// The far side (m) of a vehicle whose highest point is height_m, see above; NaN when empty.
   float far_side_m(float height_m = std::numeric_limits<float>::infinity()) const {
     const float top = kth_largest(1);
     const auto k = 1u + static_cast<std::uint32_t>(kTopFraction * static_cast<float>(n_));
     const float below = kth_largest(std::min(k, n_));
-    return top - below > kLoneEdgeM && height_m >= kLoneEdgeMinHeightM ? top : below;
+    if (!(top - below > kLoneEdgeM) || !(height_m >= kLoneEdgeMinHeightM)) return below;
+    const float need = std::max(1.f, kLoneEdgeMinShare * static_cast<float>(n_));
+    return static_cast<float>(count_from(top - kLoneEdgeBandM)) >= need ? top : below;
+  }
+
+  /// The number of values added at or above y_m (by bin).
+  std::uint32_t count_from(float y_m) const {
+    const float k = std::floor((y_m - lo_m_) / bin_m_);
+    const auto b0 = static_cast<std::size_t>(std::clamp(k, 0.f, static_cast<float>(kBins - 1)));
+    std::uint32_t n = 0;
+    for (std::size_t b = b0; b < kBins; ++b) n += counts_[b];
+    return n;
   }
 
   /// The k-th largest value added (k >= 1), at its bin's centre (m); NaN with fewer than k.

@@ -175,6 +175,10 @@ std::size_t format_event_json(const Event& e, std::span<char> out) {
   w.string("coverage");
   w.ch(':');
   w.number(e.speed_coverage, 3);
+  w.ch(',');
+  w.string("doubtful");
+  w.ch(':');
+  w.raw(e.speed_doubtful ? "true" : "false");
   w.ch('}');
   w.key("length_m");
   w.number(e.length_m, 3);

@@ -59,6 +59,7 @@ struct Event {
   std::uint32_t speed_samples = 0;
   float speed_spread_mps = std::numeric_limits<float>::quiet_NaN();
   float speed_coverage = std::numeric_limits<float>::quiet_NaN();
+  bool speed_doubtful = false;  ///< the source's verdict: the speed may be off (SpeedQuality::doubtful)
   float length_m = 0.f;        ///< vehicle extent along the lane (m)
   float width_m = 0.f;         ///< across the lane (m)
   float height_m = 0.f;        ///< above the road (m)
@@ -95,7 +96,7 @@ inline constexpr std::size_t kMaxEventJsonBytes = 1920;
 
 /// @brief Serialises `e` as one JSON object followed by '\n' into `out` (JSON Lines).
 /// Keys, in this order: id, class, best_guess, confidence, scores {bike..suv}, head, model_id,
-/// speed_mps, speed_source, speed_quality {samples, spread_mps, coverage}, length_m, width_m, height_m, t_start_s,
+/// speed_mps, speed_source, speed_quality {samples, spread_mps, coverage, doubtful}, length_m, width_m, height_m, t_start_s,
 /// t_end_s, latency_ms, compute_ms, scans, points, truncated, axles, axle_positions_m [..], raised_axles,
 /// height_over_first_axle_m, trailer, trailer_length_m, trailer_axles, reversed (only when true),
 /// toll_class, toll_scheme,

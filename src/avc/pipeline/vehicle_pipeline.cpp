@@ -136,6 +136,7 @@ Status VehiclePipeline::next_event(const speed::PassSpeed* answer, Event* out) {
   out->speed_samples = v.speed_quality.samples;
   out->speed_spread_mps = v.speed_quality.spread_mps;
   out->speed_coverage = v.speed_quality.coverage;
+  out->speed_doubtful = v.speed_quality.doubtful;
   out->length_m = v.measurements.length_m;
   out->width_m = v.measurements.width_m;
   out->height_m = v.measurements.height_m;

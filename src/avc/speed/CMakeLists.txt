@@ -4,4 +4,4 @@
 # the camera-free sources: a configured constant and known profiles (speed_sources.hpp).
 # Portable: no OpenCV here (avc/vision makes the tracks).
 avc_add_module(speed SOURCES kalman_cv.cpp camera_speed_source.cpp speed_profile.cpp speed_sources.cpp
-                   camera_speed_chain.cpp camera_speed_reuse.cpp)
+                   camera_speed_chain.cpp camera_speed_reuse.cpp camera_speed_quality.cpp)

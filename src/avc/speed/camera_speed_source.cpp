@@ -36,7 +36,7 @@ double CameraSpeedSource::TimeAverage::mean(std::int64_t t0_ns, std::int64_t t1_
   const std::int64_t head = std::clamp<std::int64_t>(first_t_ns - t0_ns, 0, hold_ns);
   const std::int64_t tail = std::clamp<std::int64_t>(t1_ns - last_t_ns, 0, hold_ns);
   const double sum = integral + first_v * static_cast<double>(head) + last_v * static_cast<double>(tail);
-  return sum / static_cast<double>(covered_ns + head + tail);
+  return sum / static_cast<double>(covered_ns + inferred_ns + head + tail);
 }
 
 CameraSpeedSource::CameraSpeedSource(const CameraSpeedConfig& cfg)
@@ -133,6 +133,7 @@ CameraSpeedSource::WindowBest CameraSpeedSource::best_in_window(const PassQuery&
       q.t_end_ns > q.t_start_ns
           ? std::min(1.0, static_cast<double>(ta.covered_ns) / static_cast<double>(q.t_end_ns - q.t_start_ns))
           : 0.0;
+  best.slow_hold_s = slow_hold_s(ta, q.t_start_ns, q.t_end_ns);
   best.mean = (cfg_.time_weighted_pass_mean && ta.covered_ns > 0)
                   ? ta.mean(q.t_start_ns, q.t_end_ns, static_cast<std::int64_t>(cfg_.pass_hold_s * kNsPerS))
                   : b.m.mean();
@@ -198,6 +199,7 @@ Status CameraSpeedSource::pass_speed(const PassQuery& q, PassSpeed* out) {
       sq.samples = b.all;
       sq.spread_mps = static_cast<float>(b.spread_mps);
       sq.coverage = static_cast<float>(b.coverage);
+      sq.doubtful = doubtful(b);
       return answer(b.track_id, plane, q, static_cast<float>(b.mean), b.all, 0.0, sq, out);
     }
   }
@@ -240,6 +242,7 @@ Status CameraSpeedSource::pass_speed(const PassQuery& q, PassSpeed* out) {
     SpeedQuality sq;  // the whole track's measurements: coverage of this pass unknown
     sq.samples = t.measurements;
     sq.spread_mps = t.measured_sigma_mps;
+    sq.doubtful = true;  // the pass itself was not measured
     return answer(t.id, t.plane_y_m, q, t.mean_speed_mps, 0, best_overlap, sq, out);
   }
 
@@ -274,6 +277,7 @@ Status CameraSpeedSource::pass_speed(const PassQuery& q, PassSpeed* out) {
       decision_.reason = why;
       out->kind = decision_.kind;
       out->mean_speed_mps = decision_.speed_mps;
+      out->quality.doubtful = true;
       ++stats_.fallback_last_good;
       return Status::Ok;
     }
@@ -284,6 +288,7 @@ Status CameraSpeedSource::pass_speed(const PassQuery& q, PassSpeed* out) {
     decision_.reason = why;
     out->kind = decision_.kind;
     out->mean_speed_mps = decision_.speed_mps;
+    out->quality.doubtful = true;
     ++stats_.fallback_configured;
     return Status::Ok;
   }

@@ -91,6 +91,20 @@ struct CameraSpeedConfig {
   float chain_max_jump_ratio = 0.25f;
   float chain_max_accel_mps2 = 3.f;
   double chain_min_uncovered_s = 0.08;  ///< smaller uncovered ends are only held
+  /// A continuing track's every measurement in the pass window (not only the one at the joint)
+  /// lies within that tolerance of the joint's speed, the acceleration term growing with its
+  /// time from the joint (camera_speed_chain.cpp: a ghost the vehicle leaves behind starts at its
+  /// speed and drops to 0 m/s within frames). false: the joint's measurement only.
+  bool chain_speed_envelope = true;
+  /// Stop bridge (camera_speed_chain.cpp): when no track continues the chain at a joint where it
+  /// is slower than this (m/s), the track that next resumes within the pass, its first
+  /// measurement also slower, continues it across the gap, the vehicle taken to have stood in
+  /// between (ramping to and from 0 m/s at stop_bridge_accel_mps2): a vehicle's track often ends
+  /// when it stops (blob absorbed, features lost) and a new one starts when it pulls away, and a
+  /// vehicle moving through the view for seconds would have been tracked. The bridged time counts
+  /// in the pass mean, not in speed_quality.coverage. 0: off.
+  float stop_bridge_max_mps = 1.5f;
+  float stop_bridge_accel_mps2 = 1.5f;
   /// A track that answered a pass may answer a later one from its measurements taken after it
   /// has travelled this far (its measured ∫v dt, m) since that pass's end (camera_speed_reuse.cpp:
   /// one track following two queued vehicles). The vehicle's back is at x = 0 at its pass's end
@@ -98,6 +112,13 @@ struct CameraSpeedConfig {
   /// track follows beyond that is another vehicle; 0.5 m is the margin for the measurement's
   /// error. <= 0: a track answers one pass only.
   float track_reuse_distance_m = 4.0f;
+  /// speed_quality.doubtful (camera_speed_quality.cpp) when the pass's measured coverage is below
+  /// doubt_min_coverage, it rests on fewer than doubt_min_samples measurements, or an end of the
+  /// pass longer than doubt_slow_hold_s was held from a measurement slower than
+  /// stop_bridge_max_mps (the vehicle may have stopped or pulled away unmeasured there).
+  float doubt_min_coverage = 0.8f;
+  std::uint32_t doubt_min_samples = 10;
+  double doubt_slow_hold_s = 0.25;
 };
 
 /// How the last pass_speed() was answered.
@@ -171,6 +192,7 @@ class CameraSpeedSource final : public SpeedSource {
   struct TimeAverage {
     double integral = 0.0;        ///< m/s · ns
     std::int64_t covered_ns = 0;  ///< time inside [t0, t1] between two measurements
+    std::int64_t inferred_ns = 0;  ///< time inside [t0, t1] bridged as a stop (no measurement)
     std::int64_t first_t_ns = 0, last_t_ns = 0;
     double first_v = 0.0, last_v = 0.0;
     bool has_last = false;
@@ -185,9 +207,16 @@ class CameraSpeedSource final : public SpeedSource {
     double mean = 0.0;          ///< their accumulated mean (time-weighted: see the config)
     double spread_mps = 0.0;    ///< their standard deviation
     double coverage = 0.0;      ///< fraction of the pass spanned by consecutive measurements
+    double slow_hold_s = 0.0;   ///< the longer end held from a measurement below stop_bridge_max_mps
     bool found = false;
   };
   WindowBest best_in_window(const PassQuery& q) const;
+  // camera_speed_quality.cpp
+  /// The held ends of `ta` over [t0, t1] (each at most pass_hold_s): the longer one whose held
+  /// measurement is slow (below stop_bridge_max_mps), in s; 0 if none.
+  double slow_hold_s(const TimeAverage& ta, std::int64_t t0_ns, std::int64_t t1_ns) const;
+  /// speed_quality.doubtful of an answer from the pass window (see the config).
+  bool doubtful(const WindowBest& b) const;
   // camera_speed_chain.cpp
   static constexpr std::size_t kMaxChainLinks = 4;
   static constexpr double kNsPerSecond = 1e9;
@@ -208,6 +237,20 @@ class CameraSpeedSource final : public SpeedSource {
   /// pass, to `into`.
   void add_segment(const PassQuery& q, std::uint32_t id, std::int64_t joint_ns, double joint_v, bool tail,
                    TimeAverage* into) const;
+  /// chain_max_jump_mps / _ratio of joint_v, plus chain_max_accel_mps2 over dt_ns.
+  float chain_tolerance(float joint_v, std::int64_t dt_ns) const;
+  /// The stop bridge (see the config) at a joint without a continuing track: the track that
+  /// resumes first after (tail) or last before it; found == false if none qualifies.
+  ChainLink resume_link(const PassQuery& q, std::span<const std::uint32_t> ids, std::span<const std::uint32_t> in_chain,
+                        std::int64_t joint_ns, float joint_v, bool tail, std::int64_t* resume_ns,
+                        float* resume_v) const;
+  /// Adds the bridged stop between (a_ns, va) and (b_ns, vb) to `into` (clipped to the pass).
+  void add_stop_bridge(const PassQuery& q, std::int64_t a_ns, double va, std::int64_t b_ns, double vb,
+                       TimeAverage* into) const;
+  /// Whether every measurement of track `id` beyond the joint, in the window, lies within the
+  /// chain's tolerance of the joint's speed (chain_speed_envelope).
+  bool within_envelope(const PassQuery& q, std::uint32_t id, std::int64_t joint_ns, float joint_v,
+                       bool forward_in_time) const;
   /// Extends the best track's time average `ta` over the pass's uncovered ends (see the config).
   void chain_ends(const PassQuery& q, std::span<const std::uint32_t> ids, std::uint32_t best_id, TimeAverage* ta) const;
   bool id_used(std::uint32_t id) const;

@@ -85,6 +85,10 @@ struct SpeedQuality {
   /// Fraction of the pass [t_start, t_end] spanned by consecutive measurements, [0, 1]; NaN
   /// when the answer is a whole-track mean (the track did not cover the pass window).
   float coverage = std::numeric_limits<float>::quiet_NaN();
+  /// The source's own verdict that the speed may be wrong by more than a few percent: part of
+  /// the pass inferred or held rather than measured, few measurements, or a fallback
+  /// (CameraSpeedSource: camera_speed_quality.cpp, docs/camera.md "Speed quality").
+  bool doubtful = false;
 };
 
 /// The answer. Construct once at start-up with the sample capacity; reuse for every pass.
