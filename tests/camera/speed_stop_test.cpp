@@ -1,7 +1,8 @@
 // CameraSpeedSource on slow stop-and-go passes (issue 15, third round; docs/camera.md "Speed
 // tail, third round"): the stop bridge across a stop without a track, the chain's speed envelope
-// against a ghost the vehicle leaves behind, and speed_quality.doubtful. The profiles are
-// written out here (piecewise linear, 25 fps); the expected speeds are their exact ∫v dt / T.
+// against a ghost the vehicle leaves behind, the older track on a tie, and speed_quality.doubtful.
+// The profiles are written out here (piecewise linear, 25 fps); the expected speeds are their
+// exact ∫v dt / T.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -108,6 +109,51 @@ TEST(SpeedQualityDoubtful, FlagsAnEndHeldOverAStop) {
     PassSpeed out(4);
     ASSERT_EQ(src.pass_speed(pass(10.0, 14.5), &out), Status::Ok);
     EXPECT_TRUE(out.quality.doubtful);
+  }
+}
+
+// Two tracks with as many forward measurements in the pass, both still active (streamed, no
+// blob area known): a bike pulling away from a stop (track 15, followed since it entered the
+// view) and a track started as it pulled away on the road it uncovered (track 16, from 2.2 m/s
+// falling; its samples streamed first each frame). avc-sim session --vehicles 12 --classes bike
+// --motion stop_and_go --max-speed-kmh 12 --seed 9702, its 9th vehicle: -34.9 % on track 16.
+TEST(PassMatching, ATieGoesToTheOlderTrack) {
+  CameraSpeedSource src;
+  const auto bike = [](double t) { return 1.8 * (t - 70.28); };
+  const auto road = [](double t) { return 2.16 - 1.4 * (t - 70.93); };
+  for (double t = 70.93; t < 72.1; t += 0.04) {
+    const auto at = [t](double v) {
+      TrackSample x;
+      x.t_ns = static_cast<std::int64_t>(std::llround(t * 1e9));
+      x.measured_mps = static_cast<float>(v);
+      return x;
+    };
+    src.add_sample(16, at(road(t)));
+    src.add_sample(15, at(bike(t)));
+  }
+  PassSpeed out(4);
+  ASSERT_EQ(src.pass_speed(pass(71.06, 71.94), &out), Status::Ok);
+  EXPECT_EQ(src.last_decision().track_id, 15);
+  EXPECT_NEAR(out.mean_speed_mps, 1.8 * (0.5 * (71.06 + 71.94) - 70.28), 0.02);
+}
+
+// speed_quality.doubtful from the side plane: the laser's far side more than 2.6 m beyond the
+// mean y of the vehicle's points (a truck that stood 3.5 s in the plane, avc-sim session
+// --vehicles 24 --motion stop_and_go --max-speed-kmh 15 --seed 9703, its first vehicle: far side
+// 4.49 m, mean y 1.74 m, its side 3.65 m).
+TEST(SpeedQualityDoubtful, FlagsAFarSideWiderThanAVehicle) {
+  CameraSpeedConfig cfg;
+  cfg.rescale_with_laser = true;
+  cfg.camera_y_m = 12.5f;
+  for (const float far : {4.49f, 3.65f}) {
+    CameraSpeedSource src(cfg);
+    src.add_track(track(1, 9.0, 15.0, 1.f), samples(9.0, 15.0, [](double) { return 1.0; }));
+    PassQuery q = pass(10.0, 14.0);
+    q.lateral_m = 1.74f;
+    q.far_side_y_m = far;
+    PassSpeed out(4);
+    ASSERT_EQ(src.pass_speed(q, &out), Status::Ok);
+    EXPECT_EQ(out.quality.doubtful, far > 4.f) << far;
   }
 }
 

@@ -7,7 +7,8 @@
 // whose standing track ended as it drove off, its last 1.2 s held at 0 m/s: -31 %). So an answer
 // is doubtful when too little of the pass was measured, when it rests on few measurements, or
 // when an end was held from a standing or crawling measurement: the vehicle's motion there is
-// not known. A whole-track mean (the pass not measured at all) and a fallback are doubtful too
+// not known; or when the laser's far side, the side plane the speed is scaled to, is wider than a
+// vehicle. A whole-track mean (the pass not measured at all) and a fallback are doubtful too
 // (camera_speed_source.cpp).
 #include <algorithm>
 #include <cmath>
@@ -28,9 +29,14 @@ double CameraSpeedSource::slow_hold_s(const TimeAverage& ta, std::int64_t t0_ns,
   return s;
 }
 
-bool CameraSpeedSource::doubtful(const WindowBest& b) const {
+bool CameraSpeedSource::doubtful(const WindowBest& b, const PassQuery& q) const {
+  // the side plane: the mean y of a vehicle's points lies between its near and far sides, so a
+  // far side more than the widest vehicle beyond it holds points of something else (a truck
+  // that stood 3.5 s in the plane: far side 4.49 m, its side 3.65 m, mean y 1.74 m: -9.2 %)
+  const bool wide = cfg_.rescale_with_laser && std::isfinite(q.far_side_y_m) && std::isfinite(q.lateral_m) &&
+                    q.far_side_y_m - q.lateral_m > cfg_.doubt_far_side_offset_m;
   return b.coverage < static_cast<double>(cfg_.doubt_min_coverage) || b.all < cfg_.doubt_min_samples ||
-         b.slow_hold_s > cfg_.doubt_slow_hold_s;
+         b.slow_hold_s > cfg_.doubt_slow_hold_s || wide;
 }
 
 }  // namespace avc::speed

@@ -115,7 +115,11 @@ CameraSpeedSource::WindowBest CameraSpeedSource::best_in_window(const PassQuery&
     ids[n_ids++] = c[j].id;
     const Entry* e = entry_of(c[j].id);
     const float area = e != nullptr ? e->track.max_blob_area_px : 0.f;
-    if (!best.found || c[j].forward > best.forward || (c[j].forward == best.forward && area > best_area)) {
+    // ties: the larger blob; then the older track (ids rise with the start: one that followed
+    // the vehicle into the view, not one started on a fragment or on the road it uncovered)
+    const bool tie = best.found && c[j].forward == best.forward;
+    if (!best.found || c[j].forward > best.forward || (tie && area > best_area) ||
+        (tie && area == best_area && c[j].id < best.track_id)) {
       best.found = true;
       best.track_id = c[j].id;
       best.forward = c[j].forward;
@@ -199,7 +203,7 @@ Status CameraSpeedSource::pass_speed(const PassQuery& q, PassSpeed* out) {
       sq.samples = b.all;
       sq.spread_mps = static_cast<float>(b.spread_mps);
       sq.coverage = static_cast<float>(b.coverage);
-      sq.doubtful = doubtful(b);
+      sq.doubtful = doubtful(b, q);
       return answer(b.track_id, plane, q, static_cast<float>(b.mean), b.all, 0.0, sq, out);
     }
   }

@@ -119,6 +119,9 @@ struct CameraSpeedConfig {
   float doubt_min_coverage = 0.8f;
   std::uint32_t doubt_min_samples = 10;
   double doubt_slow_hold_s = 0.25;
+  /// ... or the laser's far side (the speed's side plane) lies more than this beyond the mean y
+  /// of the vehicle's points (PassQuery::lateral_m): wider than any vehicle, so not its side.
+  float doubt_far_side_offset_m = 2.6f;
 };
 
 /// How the last pass_speed() was answered.
@@ -216,7 +219,7 @@ class CameraSpeedSource final : public SpeedSource {
   /// measurement is slow (below stop_bridge_max_mps), in s; 0 if none.
   double slow_hold_s(const TimeAverage& ta, std::int64_t t0_ns, std::int64_t t1_ns) const;
   /// speed_quality.doubtful of an answer from the pass window (see the config).
-  bool doubtful(const WindowBest& b) const;
+  bool doubtful(const WindowBest& b, const PassQuery& q) const;
   // camera_speed_chain.cpp
   static constexpr std::size_t kMaxChainLinks = 4;
   static constexpr double kNsPerSecond = 1e9;
