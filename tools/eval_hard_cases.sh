@@ -12,7 +12,9 @@
 # Prints one line per case and writes DIR/summary.json. Options (environment):
 # AVC_HARD_DIR (default build/hard_cases), AVC_HARD_MINUTES (empty-lane minutes, default 30),
 # AVC_HARD_VEHICLES (traffic vehicles, default 60), AVC_HARD_CONFIG (an avcd config for the
-# replays, e.g. one that turns a rule off: [weather] repair = false, [standing] reversal = false).
+# replays, e.g. one that turns a rule off: [weather] repair = false, [standing] reversal = false),
+# AVC_HARD_SEED_OFFSET (added to every seed below, default 0: seeds 1231-1245; 20 gives the
+# held-out seeds 1251-1265 of session 7).
 # Needs build/host-release (avc-sim, avcd).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -24,6 +26,7 @@ N=${AVC_HARD_VEHICLES:-60}
 CONF=()
 [ -n "${AVC_HARD_CONFIG:-}" ] && CONF=(--config "$AVC_HARD_CONFIG")
 PY=/usr/bin/python3
+OFF=${AVC_HARD_SEED_OFFSET:-0}
 for b in avc-sim avcd; do
   [ -x "$BIN/$b" ] || { echo "eval_hard_cases.sh: $BIN/$b is missing (cmake --build --preset host-release --target avc-sim avcd)" >&2; exit 1; }
 done
@@ -43,23 +46,23 @@ run_case() {  # name, avc-sim options...
 }
 
 echo "== empty lane, $MIN min each"
-run_case empty_rain25 --vehicles 0 --lead-in-s "$LEAD" --no-pedestrians --rain 25 --seed 1231
-run_case empty_rain50 --vehicles 0 --lead-in-s "$LEAD" --no-pedestrians --rain 50 --seed 1232
-run_case empty_snow1 --vehicles 0 --lead-in-s "$LEAD" --no-pedestrians --snow 1 --seed 1233
+run_case empty_rain25 --vehicles 0 --lead-in-s "$LEAD" --no-pedestrians --rain 25 --seed $((1231 + OFF))
+run_case empty_rain50 --vehicles 0 --lead-in-s "$LEAD" --no-pedestrians --rain 50 --seed $((1232 + OFF))
+run_case empty_snow1 --vehicles 0 --lead-in-s "$LEAD" --no-pedestrians --snow 1 --seed $((1233 + OFF))
 echo "== traffic, $N vehicles, dry / rain / snow (same seed)"
-run_case traffic_dry --vehicles "$N" --seed 1240
-run_case traffic_rain25 --vehicles "$N" --seed 1240 --rain 25
-run_case traffic_snow1 --vehicles "$N" --seed 1240 --snow 1
+run_case traffic_dry --vehicles "$N" --seed $((1240 + OFF))
+run_case traffic_rain25 --vehicles "$N" --seed $((1240 + OFF)) --rain 25
+run_case traffic_snow1 --vehicles "$N" --seed $((1240 + OFF)) --snow 1
 echo "== front screen"
-run_case screen_blocked --vehicles "$N" --seed 1240 --window-block 20,35 --window-block-from-s 30
-run_case screen_dirty --vehicles "$N" --seed 1240 --window-block 20,35 --window-block-p 0.6
+run_case screen_blocked --vehicles "$N" --seed $((1240 + OFF)) --window-block 20,35 --window-block-from-s 30
+run_case screen_dirty --vehicles "$N" --seed $((1240 + OFF)) --window-block 20,35 --window-block-p 0.6
 echo "== vehicles"
-run_case stop_3min --vehicles 4 --seed 1241 --no-pedestrians --classes sedan,van,truck,bus --motion stop_and_go \
+run_case stop_3min --vehicles 4 --seed $((1241 + OFF)) --no-pedestrians --classes sedan,van,truck,bus --motion stop_and_go \
   --dwell-s 180,180 --stop-at-m 2 --min-speed-kmh 15 --max-speed-kmh 30
-run_case reversing --vehicles 10 --seed 1242 --no-pedestrians --reverse-every 2
-run_case pedestrian_beside --vehicles 20 --seed 1243 --no-pedestrians --pedestrian-beside
-run_case lane_change_8deg --vehicles 20 --seed 1244 --no-pedestrians --yaw-deg 8
-run_case straddling_1.3m --vehicles 20 --seed 1245 --no-pedestrians --lane-offset-m 1.3
+run_case reversing --vehicles 10 --seed $((1242 + OFF)) --no-pedestrians --reverse-every 2
+run_case pedestrian_beside --vehicles 20 --seed $((1243 + OFF)) --no-pedestrians --pedestrian-beside
+run_case lane_change_8deg --vehicles 20 --seed $((1244 + OFF)) --no-pedestrians --yaw-deg 8
+run_case straddling_1.3m --vehicles 20 --seed $((1245 + OFF)) --no-pedestrians --lane-offset-m 1.3
 
 $PY - "$DIR" <<'PY'
 import json, sys, os

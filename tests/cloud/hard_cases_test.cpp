@@ -93,7 +93,9 @@ TEST(HardCases, SnowOnEmptyLaneMakesNoVehicle) {
   EXPECT_EQ(r.stats.vehicles_queued, 0u);
 }
 
-// The same traffic dry and in 25 mm/h rain: every vehicle found once, measurements kept.
+// The same traffic dry and in 25 mm/h rain: every vehicle found once, measurements kept, at the
+// defaults (weather.repair on since session 7: with cloud_min_neighbours 2 everywhere and the
+// temporal rule without surface_run_beams the van came out 14 cm narrow and the bike 11 cm).
 TEST(HardCases, RainKeepsVehiclesAndMeasurements) {
   const std::string traffic = "--vehicles 6 --no-pedestrians --seed 1202";
   const Session dry = run("traffic_dry", traffic);

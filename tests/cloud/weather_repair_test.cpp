@@ -7,9 +7,11 @@
 
 #include <cmath>
 #include <limits>
+#include <span>
 #include <vector>
 
 #include "avc/cloud/reversal.hpp"
+#include "avc/cloud/scan_robustness.hpp"
 #include "avc/cloud/weather_repair.hpp"
 
 namespace avc::cloud {
@@ -74,6 +76,46 @@ TEST(WeatherRepair, ReturnSeenInOneScanOnlyIsDropped) {
   for (std::size_t b = 20; b < 30; ++b) EXPECT_FLOAT_EQ(out[b], 4.0f);
   cfg.temporal_beams = 0;
   EXPECT_EQ(repair_weather_row(cfg, prev, cur, next, out).transient, 0u);
+}
+
+// A vehicle's front row: its face reads 0.2 m nearer one scan later on every beam (it moves
+// along the beams), so no return of the row is seen again within temporal_gap_m; it is a run
+// of 12 beams 2 cm apart, so the temporal rule keeps it (surface_run_beams). Three flakes side
+// by side in the same row (the most a particle covers) are still dropped. Without the run rule
+// the whole row goes (what cost vehicles their front rows in rain before session 7).
+TEST(WeatherRepair, MovingFaceIsKeptThreeBeamParticleIsNot) {
+  WeatherRepairConfig cfg;
+  std::vector<float> prev(kBeams, kNaN), cur(kBeams, kNaN), next(kBeams, kNaN);
+  for (std::size_t b = 20; b < 32; ++b) {
+    cur[b] = 4.0f + 0.02f * static_cast<float>(b - 20);
+    next[b] = cur[b] - 0.2f;
+  }
+  cur[5] = 1.00f;
+  cur[6] = 1.03f;
+  cur[7] = 1.06f;
+  std::vector<float> out(kBeams);
+  const WeatherRepairCounts c = repair_weather_row(cfg, std::span<const float>(), cur, next, out);
+  EXPECT_EQ(c.transient, 3u);
+  EXPECT_TRUE(std::isnan(out[5]) && std::isnan(out[6]) && std::isnan(out[7]));
+  for (std::size_t b = 20; b < 32; ++b) EXPECT_FLOAT_EQ(out[b], cur[b]) << "beam " << b;
+  cfg.surface_run_beams = 0;
+  EXPECT_EQ(repair_weather_row(cfg, std::span<const float>(), cur, next, out).transient, 15u);
+}
+
+// In weather a cloud point near the screen needs cloud_min_neighbours (2: a drop can cover two
+// beams), a farther one cloud_min_neighbours_far (1: a silhouette edge beside a dropout).
+TEST(WeatherRepair, CloudFilterAsksFewerNeighboursFarFromTheScreen) {
+  ScanRobustnessConfig cfg;
+  EXPECT_EQ(cloud_min_neighbours_at(cfg, 1.0f), 2u);
+  EXPECT_EQ(cloud_min_neighbours_at(cfg, 4.0f), 1u);
+  std::vector<float> row(kBeams, kNaN);
+  row[10] = 1.00f;  // a two-beam drop at 1 m
+  row[11] = 1.01f;
+  row[30] = 4.50f;  // a far edge: beam 31 dropped out, beam 29 is beyond the silhouette
+  row[32] = 4.52f;
+  EXPECT_TRUE(isolated_return(cfg, row, 10, cloud_min_neighbours_at(cfg, row[10])));
+  EXPECT_FALSE(isolated_return(cfg, row, 30, cloud_min_neighbours_at(cfg, row[30])));
+  EXPECT_TRUE(isolated_return(cfg, row, 30, cfg.cloud_min_neighbours));  // the old rule: eroded
 }
 
 TEST(WeatherRepair, StreamingRepairDecodesEachRowOnce) {

@@ -36,7 +36,19 @@ struct ScanRobustnessConfig {
   /// In that case a cloud point needs this many neighbours (within neighbour_beams, ranges
   /// within max_range_gap_m): two drops side by side are not a vehicle's top either.
   std::uint16_t cloud_min_neighbours = 2;
+  /// ... but only within this range of the scanner (m): farther, cloud_min_neighbours_far. The
+  /// particles are near the front screen (docs/simulator.md: in 25 mm/h rain 2.1 % of the beams
+  /// read a drop at 0.7-2 m, 0.01 % beyond), while a far silhouette edge with a screen dropout
+  /// beside it has one neighbour only (two eroded a van 5-14 cm narrow in rain).
+  float cloud_near_range_m = 2.0f;
+  std::uint16_t cloud_min_neighbours_far = 1;
 };
+
+/// The neighbours a cloud point at range r_m needs in weather (cloud_min_neighbours near the
+/// scanner, cloud_min_neighbours_far beyond cloud_near_range_m).
+inline std::uint16_t cloud_min_neighbours_at(const ScanRobustnessConfig& cfg, float r_m) {
+  return r_m < cfg.cloud_near_range_m ? cfg.cloud_min_neighbours : cfg.cloud_min_neighbours_far;
+}
 
 /// True if beam b's valid range has fewer than `min_neighbours` valid neighbours within
 /// cfg.neighbour_beams whose ranges are within cfg.max_range_gap_m (a raindrop, a snowflake).

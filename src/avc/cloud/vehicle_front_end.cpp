@@ -567,7 +567,7 @@ Status VehicleFrontEnd::build(const Slot& slot, const speed::PassSpeed& sp, doub
       const float r = row_ranges_[b];
       if (!std::isfinite(r)) continue;
       if (slot.weather &&
-          isolated_return(cfg_.robust, row_ranges_.span(), b, cfg_.robust.cloud_min_neighbours)) {  // rain, snow
+          isolated_return(cfg_.robust, row_ranges_.span(), b, cloud_min_neighbours_at(cfg_.robust, r))) {  // rain, snow
         ++isolated;
         continue;
       }

@@ -19,12 +19,24 @@ bool seen_in(const WeatherRepairConfig& cfg, std::span<const float> row, std::si
   return false;
 }
 
-std::uint32_t drop_transient(const WeatherRepairConfig& cfg, std::span<const float> prev, std::span<const float> next,
-                             std::span<float> out) {
+/// True if the cells around beam b of `row`, each within gap_m of the next, make a run of at
+/// least min_beams beams (a surface: a raindrop or a flake covers one to three beams).
+bool surface_run(std::span<const float> row, std::size_t b, float gap_m, std::size_t min_beams) {
+  std::size_t lo = b, hi = b;
+  while (lo > 0 && std::fabs(row[lo - 1] - row[lo]) <= gap_m && hi - lo + 1 < min_beams) --lo;  // NaN: false
+  while (hi + 1 < row.size() && std::fabs(row[hi + 1] - row[hi]) <= gap_m && hi - lo + 1 < min_beams) ++hi;
+  return hi - lo + 1 >= min_beams;
+}
+
+std::uint32_t drop_transient(const WeatherRepairConfig& cfg, std::span<const float> prev, std::span<const float> cur,
+                             std::span<const float> next, std::span<float> out) {
   std::uint32_t n = 0;
   for (std::size_t b = 0; b < out.size(); ++b) {
     const float r = out[b];
     if (!std::isfinite(r) || seen_in(cfg, prev, b, r) || seen_in(cfg, next, b, r)) continue;
+    // A vehicle's front and rear faces move along the beams from one scan to the next (its
+    // first and last rows), but in their own scan they are a surface across several beams.
+    if (cfg.surface_run_beams > 0 && surface_run(cur, b, cfg.outlier_m, cfg.surface_run_beams)) continue;
     out[b] = std::numeric_limits<float>::quiet_NaN();
     ++n;
   }
@@ -66,7 +78,7 @@ WeatherRepairCounts repair_weather_row(const WeatherRepairConfig& cfg, std::span
       ++c.particles;
     }
   }
-  if (cfg.temporal_beams > 0 && !(prev.empty() && next.empty())) c.transient = drop_transient(cfg, prev, next, out);
+  if (cfg.temporal_beams > 0 && !(prev.empty() && next.empty())) c.transient = drop_transient(cfg, prev, cur, next, out);
   return c;
 }
 

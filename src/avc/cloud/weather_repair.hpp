@@ -11,8 +11,8 @@
 // wins): a cell nearer than that by more than `outlier_m` (a particle) or reading nothing (a
 // dropout) takes it. A cell without such a pair is left as read (edges, windows, the road
 // beyond the silhouette). Then a cell not seen again (within temporal_gap_m, temporal_beams)
-// in the scan before or after is dropped, and the isolated-return filter that follows removes
-// the particles left free.
+// in the scan before or after is dropped (unless it lies on a run of surface_run_beams beams
+// of its own scan), and the isolated-return filter that follows removes the particles left free.
 // A vehicle surface is continuous across neighbouring scans and beams; a particle is one beam
 // in one scan (the same sparsity as scan_robustness.hpp), so its neighbours are the surface.
 // Portable, no allocation after construction: three decoded rows are kept in a ring.
@@ -26,10 +26,11 @@
 namespace avc::cloud {
 
 struct WeatherRepairConfig {
-  /// Off by default: it keeps classes in rain and snow (docs/results.md) but costs some
-  /// vehicles their far edge or length (a van 14 cm narrower, with temporal 2 beams / 0.2 m an
-  /// SUV 1.5 m shorter in HardCases.RainKeepsVehiclesAndMeasurements); weather.repair = true.
-  bool enabled = false;
+  /// On by default since session 7 (docs/results.md): with surface_run_beams and the cloud
+  /// filter's far-range rule (scan_robustness.hpp, cloud_min_neighbours_far) it keeps the
+  /// measurements of HardCases.RainKeepsVehiclesAndMeasurements. Runs only on vehicles that
+  /// started in weather: dry clouds are unchanged.
+  bool enabled = true;
   float max_pair_gap_m = 0.10f;  ///< the two cells either side of a cell agree within this (m)
   float outlier_m = 0.08f;       ///< a cell nearer than their mean by more than this is a particle (m)
   bool fill_dropouts = false;    ///< an invalid cell between two such cells takes their mean (tested
@@ -39,6 +40,11 @@ struct WeatherRepairConfig {
   /// a surface is seen again one scan later; 0 = off.
   std::uint16_t temporal_beams = 1;
   float temporal_gap_m = 0.1f;
+  /// The temporal rule spares a return that lies on a run of at least this many beams of its
+  /// scan, each within outlier_m of the next (a surface; a drop or a flake covers 1-3 beams):
+  /// the rows of a vehicle's front and rear, whose faces move along the beams between scans
+  /// (without it a vehicle lost most of its first and last rows); 0 = off.
+  std::uint16_t surface_run_beams = 4;
 };
 
 /// The counts of one repaired vehicle.

@@ -530,6 +530,11 @@ void add_hard_case_keys(std::vector<ConfigKey>& k, avc::cloud::FrontEndConfig& f
   k.push_back(key_int("weather", "cloud_min_neighbours", "beams",
                       "in weather, a cloud point needs this many neighbours (within neighbour_beams)",
                       w.cloud_min_neighbours, 0, 40));
+  k.push_back(key_real("weather", "cloud_near_range_m", "m",
+                       "... nearer than this to the scanner; farther, cloud_min_neighbours_far",
+                       w.cloud_near_range_m, 0.0, 100.0));
+  k.push_back(key_int("weather", "cloud_min_neighbours_far", "beams", "the neighbours a farther cloud point needs",
+                      w.cloud_min_neighbours_far, 0, 40));
   k.push_back(
       key_bool("weather", "repair",
                "in weather, replace a vehicle's particle returns (and, with repair_dropouts, its dropouts) by the "
@@ -548,6 +553,9 @@ void add_hard_case_keys(std::vector<ConfigKey>& k, avc::cloud::FrontEndConfig& f
                       rp.temporal_beams, 0, 20));
   k.push_back(
       key_real("weather", "repair_temporal_gap_m", "m", "... within this range of it", rp.temporal_gap_m, 0.001, 2.0));
+  k.push_back(key_int("weather", "repair_surface_run_beams", "beams",
+                      "... unless it lies on a run of this many beams of its scan (a surface); 0 off",
+                      rp.surface_run_beams, 0, 40));
   auto& rv = fe.reversal;
   k.push_back(key_bool("standing", "reversal",
                        "flag a vehicle that stops in the plane and backs out (event \"reversed\": true)", rv.enabled));
