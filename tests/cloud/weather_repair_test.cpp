@@ -10,7 +10,9 @@
 #include <span>
 #include <vector>
 
+#include "avc/cloud/companion_filter.hpp"
 #include "avc/cloud/reversal.hpp"
+#include "avc/cloud/vehicle.hpp"
 #include "avc/cloud/scan_robustness.hpp"
 #include "avc/cloud/weather_repair.hpp"
 
@@ -116,6 +118,43 @@ TEST(WeatherRepair, CloudFilterAsksFewerNeighboursFarFromTheScreen) {
   EXPECT_TRUE(isolated_return(cfg, row, 10, cloud_min_neighbours_at(cfg, row[10])));
   EXPECT_FALSE(isolated_return(cfg, row, 30, cloud_min_neighbours_at(cfg, row[30])));
   EXPECT_TRUE(isolated_return(cfg, row, 30, cfg.cloud_min_neighbours));  // the old rule: eroded
+}
+
+// The companion filter's bottom rule (companion_filter.hpp, max_bottom_m): a car's near side
+// (y 3.0-3.3, 40 scans, low) and, apart across its side windows, its far roof over the far
+// edge (y 4.1-4.6, z 1.4, 15 of the 40 scans): at the default the roof run is a companion
+// (narrow, beside the far edge, a short part of the scans) and goes; with max_bottom_m = 0.6
+// it stays, and a pedestrian (z from 0.1, 10 scans) beside the near edge still goes.
+TEST(Companion, HighRunIsTheVehiclesOwnWithTheBottomRule) {
+  FixedVector<PointXYZ> pts(4000);
+  FixedVector<GridIndex> grid(4000);
+  const auto fill = [&]() {
+    pts.clear();
+    grid.clear();
+    for (std::uint16_t s = 0; s < 40; ++s) {
+      for (int k = 0; k < 30; ++k) {  // near side
+        (void)pts.push_back({-0.1f * s, 3.0f + 0.01f * static_cast<float>(k), 0.3f + 0.03f * static_cast<float>(k)});
+        (void)grid.push_back({s, static_cast<std::uint16_t>(k)});
+      }
+      if (s >= 10 && s < 25)
+        for (int k = 0; k < 10; ++k) {  // far roof
+          (void)pts.push_back({-0.1f * s, 4.1f + 0.05f * static_cast<float>(k), 1.4f});
+          (void)grid.push_back({s, static_cast<std::uint16_t>(40 + k)});
+        }
+      if (s < 10)
+        for (int k = 0; k < 8; ++k) {  // pedestrian beside the near edge
+          (void)pts.push_back({-0.1f * s, 1.1f + 0.02f * static_cast<float>(k), 0.1f + 0.2f * static_cast<float>(k)});
+          (void)grid.push_back({s, static_cast<std::uint16_t>(60 + k)});
+        }
+    }
+  };
+  CompanionConfig cfg;
+  fill();
+  EXPECT_EQ(drop_companions(cfg, 0.7f, 4.8f, 1.0f, 4.5f, 40, &pts, &grid), 150u + 80u);  // roof and pedestrian
+  cfg.max_bottom_m = 0.6f;
+  fill();
+  EXPECT_EQ(drop_companions(cfg, 0.7f, 4.8f, 1.0f, 4.5f, 40, &pts, &grid), 80u);  // the pedestrian only
+  for (const PointXYZ& p : pts.span()) EXPECT_GT(p.y, 2.0f);
 }
 
 TEST(WeatherRepair, StreamingRepairDecodesEachRowOnce) {

@@ -15,6 +15,7 @@ struct Run {
   std::size_t lo = 0, hi = 0;  ///< bins, inclusive
   std::size_t points = 0;
   std::uint32_t scan_lo = 0xFFFFFFFFu, scan_hi = 0;  ///< scans its points come from
+  float min_z_m = 1e9f;                               ///< its lowest point (m)
 };
 }  // namespace
 
@@ -57,6 +58,7 @@ std::size_t drop_companions(const CompanionConfig& cfg, float y_lo_m, float y_hi
     Run& r = runs[k - 1u];
     r.scan_lo = std::min<std::uint32_t>(r.scan_lo, (*grid)[i].scan);
     r.scan_hi = std::max<std::uint32_t>(r.scan_hi, (*grid)[i].scan);
+    r.min_z_m = std::min(r.min_z_m, (*points)[i].z);
   }
   // Bins to drop: each companion's run, widened by one bin.
   std::array<std::uint8_t, kMaxBins> drop{};
@@ -69,6 +71,9 @@ std::size_t drop_companions(const CompanionConfig& cfg, float y_lo_m, float y_hi
     const float y0 = y_lo_m + static_cast<float>(runs[k].lo) * cfg.bin_m;
     const float y1 = y_lo_m + static_cast<float>(runs[k].hi + 1) * cfg.bin_m;
     if (!(y1 <= near_edge_m + cfg.edge_zone_m || y0 >= far_edge_m - cfg.edge_zone_m)) continue;
+    // A person walks or rides on the road: a run that stays high (a straddling car's far roof,
+    // seen apart from its near side across the side windows) is the vehicle's.
+    if (runs[k].min_z_m > cfg.max_bottom_m) continue;
     // Seen in scans the vehicle's body is not in, or in a short part of them.
     const Run& m = runs[main];
     const bool outside = runs[k].scan_lo < m.scan_lo || runs[k].scan_hi > m.scan_hi;

@@ -10,7 +10,7 @@
 // max_width_m wide, holds at most max_share of the points, lies within edge_zone_m of a lane
 // edge (where people walk or ride beside the traffic) and is seen in scans the vehicle's body
 // is not in, or spans at most max_scan_share of the body's scans (a person is in the plane for
-// a fraction of a car's pass). A vehicle's own parts seen apart in y (its near face below the
+// a fraction of a car's pass), and reaches down to max_bottom_m (a person is on the road). A vehicle's own parts seen apart in y (its near face below the
 // roof line, glass between) span the body's scans, so they stay.
 // Portable, no allocation: the histogram lives on the stack (kMaxBins).
 #pragma once
@@ -34,6 +34,13 @@ struct CompanionConfig {
   float max_share = 0.35f;           ///< and holds at most this share of the points
   float edge_zone_m = 0.5f;          ///< and lies within this of a lane edge (m)
   float max_scan_share = 0.6f;       ///< or spans at most this share of the body's scans
+  /// and reaches down to this height above the lane frame's road (z = 0; legs, wheels) (m).
+  /// A run whose lowest point is higher is the vehicle's own: on straddling design seed 1415
+  /// the far roof of a jeep over the far edge (seen apart from its near side across the side
+  /// windows) was taken for a companion and removed (width 0.27 m; 1.21 m with 0.6). Off by
+  /// default (1e9): it also keeps high parts of dry buses the filter removes today (4 of 60
+  /// dry vehicles' clouds change, design seed 1410), which would make the shipped model stale.
+  float max_bottom_m = 1e9f;
 };
 
 /// Removes companions' points in place from `points` / `grid` (same order kept). The lane crop

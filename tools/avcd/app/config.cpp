@@ -600,6 +600,8 @@ void add_hard_case_keys(std::vector<ConfigKey>& k, avc::cloud::FrontEndConfig& f
       key_real("companion", "edge_zone_m", "m", "and lies within this of a lane edge", cp.edge_zone_m, 0.0, 5.0));
   k.push_back(key_real("companion", "max_scan_share", "", "or spans at most this share of the body's scans",
                        cp.max_scan_share, 0.0, 1.0));
+  k.push_back(key_real("companion", "max_bottom_m", "m", "and reaches down to this height (a person on the road)",
+                       cp.max_bottom_m, 0.0, 1e9));
 }
 
 std::vector<ConfigKey> config_keys(AvcdConfig& c) {
