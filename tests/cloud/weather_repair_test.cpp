@@ -7,9 +7,13 @@
 
 #include <cmath>
 #include <limits>
+#include <span>
 #include <vector>
 
+#include "avc/cloud/companion_filter.hpp"
 #include "avc/cloud/reversal.hpp"
+#include "avc/cloud/vehicle.hpp"
+#include "avc/cloud/scan_robustness.hpp"
 #include "avc/cloud/weather_repair.hpp"
 
 namespace avc::cloud {
@@ -74,6 +78,83 @@ TEST(WeatherRepair, ReturnSeenInOneScanOnlyIsDropped) {
   for (std::size_t b = 20; b < 30; ++b) EXPECT_FLOAT_EQ(out[b], 4.0f);
   cfg.temporal_beams = 0;
   EXPECT_EQ(repair_weather_row(cfg, prev, cur, next, out).transient, 0u);
+}
+
+// A vehicle's front row: its face reads 0.2 m nearer one scan later on every beam (it moves
+// along the beams), so no return of the row is seen again within temporal_gap_m; it is a run
+// of 12 beams 2 cm apart, so the temporal rule keeps it (surface_run_beams). Three flakes side
+// by side in the same row (the most a particle covers) are still dropped. Without the run rule
+// the whole row goes (what cost vehicles their front rows in rain before session 7).
+TEST(WeatherRepair, MovingFaceIsKeptThreeBeamParticleIsNot) {
+  WeatherRepairConfig cfg;
+  std::vector<float> prev(kBeams, kNaN), cur(kBeams, kNaN), next(kBeams, kNaN);
+  for (std::size_t b = 20; b < 32; ++b) {
+    cur[b] = 4.0f + 0.02f * static_cast<float>(b - 20);
+    next[b] = cur[b] - 0.2f;
+  }
+  cur[5] = 1.00f;
+  cur[6] = 1.03f;
+  cur[7] = 1.06f;
+  std::vector<float> out(kBeams);
+  const WeatherRepairCounts c = repair_weather_row(cfg, std::span<const float>(), cur, next, out);
+  EXPECT_EQ(c.transient, 3u);
+  EXPECT_TRUE(std::isnan(out[5]) && std::isnan(out[6]) && std::isnan(out[7]));
+  for (std::size_t b = 20; b < 32; ++b) EXPECT_FLOAT_EQ(out[b], cur[b]) << "beam " << b;
+  cfg.surface_run_beams = 0;
+  EXPECT_EQ(repair_weather_row(cfg, std::span<const float>(), cur, next, out).transient, 15u);
+}
+
+// In weather a cloud point near the screen needs cloud_min_neighbours (2: a drop can cover two
+// beams), a farther one cloud_min_neighbours_far (1: a silhouette edge beside a dropout).
+TEST(WeatherRepair, CloudFilterAsksFewerNeighboursFarFromTheScreen) {
+  ScanRobustnessConfig cfg;
+  EXPECT_EQ(cloud_min_neighbours_at(cfg, 1.0f), 2u);
+  EXPECT_EQ(cloud_min_neighbours_at(cfg, 4.0f), 1u);
+  std::vector<float> row(kBeams, kNaN);
+  row[10] = 1.00f;  // a two-beam drop at 1 m
+  row[11] = 1.01f;
+  row[30] = 4.50f;  // a far edge: beam 31 dropped out, beam 29 is beyond the silhouette
+  row[32] = 4.52f;
+  EXPECT_TRUE(isolated_return(cfg, row, 10, cloud_min_neighbours_at(cfg, row[10])));
+  EXPECT_FALSE(isolated_return(cfg, row, 30, cloud_min_neighbours_at(cfg, row[30])));
+  EXPECT_TRUE(isolated_return(cfg, row, 30, cfg.cloud_min_neighbours));  // the old rule: eroded
+}
+
+// The companion filter's bottom rule (companion_filter.hpp, max_bottom_m): a car's near side
+// (y 3.0-3.3, 40 scans, low) and, apart across its side windows, its far roof over the far
+// edge (y 4.1-4.6, z 1.4, 15 of the 40 scans): at the default the roof run is a companion
+// (narrow, beside the far edge, a short part of the scans) and goes; with max_bottom_m = 0.6
+// it stays, and a pedestrian (z from 0.1, 10 scans) beside the near edge still goes.
+TEST(Companion, HighRunIsTheVehiclesOwnWithTheBottomRule) {
+  FixedVector<PointXYZ> pts(4000);
+  FixedVector<GridIndex> grid(4000);
+  const auto fill = [&]() {
+    pts.clear();
+    grid.clear();
+    for (std::uint16_t s = 0; s < 40; ++s) {
+      for (int k = 0; k < 30; ++k) {  // near side
+        (void)pts.push_back({-0.1f * s, 3.0f + 0.01f * static_cast<float>(k), 0.3f + 0.03f * static_cast<float>(k)});
+        (void)grid.push_back({s, static_cast<std::uint16_t>(k)});
+      }
+      if (s >= 10 && s < 25)
+        for (int k = 0; k < 10; ++k) {  // far roof
+          (void)pts.push_back({-0.1f * s, 4.1f + 0.05f * static_cast<float>(k), 1.4f});
+          (void)grid.push_back({s, static_cast<std::uint16_t>(40 + k)});
+        }
+      if (s < 10)
+        for (int k = 0; k < 8; ++k) {  // pedestrian beside the near edge
+          (void)pts.push_back({-0.1f * s, 1.1f + 0.02f * static_cast<float>(k), 0.1f + 0.2f * static_cast<float>(k)});
+          (void)grid.push_back({s, static_cast<std::uint16_t>(60 + k)});
+        }
+    }
+  };
+  CompanionConfig cfg;
+  fill();
+  EXPECT_EQ(drop_companions(cfg, 0.7f, 4.8f, 1.0f, 4.5f, 40, &pts, &grid), 150u + 80u);  // roof and pedestrian
+  cfg.max_bottom_m = 0.6f;
+  fill();
+  EXPECT_EQ(drop_companions(cfg, 0.7f, 4.8f, 1.0f, 4.5f, 40, &pts, &grid), 80u);  // the pedestrian only
+  for (const PointXYZ& p : pts.span()) EXPECT_GT(p.y, 2.0f);
 }
 
 TEST(WeatherRepair, StreamingRepairDecodesEachRowOnce) {

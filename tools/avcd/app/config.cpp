@@ -530,6 +530,11 @@ void add_hard_case_keys(std::vector<ConfigKey>& k, avc::cloud::FrontEndConfig& f
   k.push_back(key_int("weather", "cloud_min_neighbours", "beams",
                       "in weather, a cloud point needs this many neighbours (within neighbour_beams)",
                       w.cloud_min_neighbours, 0, 40));
+  k.push_back(key_real("weather", "cloud_near_range_m", "m",
+                       "... nearer than this to the scanner; farther, cloud_min_neighbours_far",
+                       w.cloud_near_range_m, 0.0, 100.0));
+  k.push_back(key_int("weather", "cloud_min_neighbours_far", "beams", "the neighbours a farther cloud point needs",
+                      w.cloud_min_neighbours_far, 0, 40));
   k.push_back(
       key_bool("weather", "repair",
                "in weather, replace a vehicle's particle returns (and, with repair_dropouts, its dropouts) by the "
@@ -548,6 +553,9 @@ void add_hard_case_keys(std::vector<ConfigKey>& k, avc::cloud::FrontEndConfig& f
                       rp.temporal_beams, 0, 20));
   k.push_back(
       key_real("weather", "repair_temporal_gap_m", "m", "... within this range of it", rp.temporal_gap_m, 0.001, 2.0));
+  k.push_back(key_int("weather", "repair_surface_run_beams", "beams",
+                      "... unless it lies on a run of this many beams of its scan (a surface); 0 off",
+                      rp.surface_run_beams, 0, 40));
   auto& rv = fe.reversal;
   k.push_back(key_bool("standing", "reversal",
                        "flag a vehicle that stops in the plane and backs out (event \"reversed\": true)", rv.enabled));
@@ -592,6 +600,8 @@ void add_hard_case_keys(std::vector<ConfigKey>& k, avc::cloud::FrontEndConfig& f
       key_real("companion", "edge_zone_m", "m", "and lies within this of a lane edge", cp.edge_zone_m, 0.0, 5.0));
   k.push_back(key_real("companion", "max_scan_share", "", "or spans at most this share of the body's scans",
                        cp.max_scan_share, 0.0, 1.0));
+  k.push_back(key_real("companion", "max_bottom_m", "m", "and reaches down to this height (a person on the road)",
+                       cp.max_bottom_m, 0.0, 1e9));
 }
 
 std::vector<ConfigKey> config_keys(AvcdConfig& c) {
