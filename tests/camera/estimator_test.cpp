@@ -308,8 +308,10 @@ StageAllocs opencv_stage_allocs() {
   std::vector<cv::Mat> p0, p1;
   next(std::nan(""));
   for (int i = 0; i < 5; ++i) mog2->apply(img, fg);
-  cv::buildOpticalFlowPyramid(img, p0, cv::Size(21, 21), 3, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, true);
-  cv::buildOpticalFlowPyramid(img, p1, cv::Size(21, 21), 3, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, true);
+  // image levels only, as the estimator builds them (kPyramidDerivatives: calc() derives them)
+  constexpr bool derivs = false;
+  cv::buildOpticalFlowPyramid(img, p0, cv::Size(21, 21), 3, derivs, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, true);
+  cv::buildOpticalFlowPyramid(img, p1, cv::Size(21, 21), 3, derivs, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, true);
   auto lk = cv::SparsePyrLKOpticalFlow::create(cv::Size(21, 21), 3);
   std::vector<cv::Point2f> a, b, corners;
   std::vector<unsigned char> st;
@@ -331,7 +333,7 @@ StageAllocs opencv_stage_allocs() {
   for (int i = 0; i < 3; ++i) {
     r.mog2 = count([&] { mog2->apply(img, fg); });
     r.pyramid = count([&] {
-      cv::buildOpticalFlowPyramid(img, p1, cv::Size(21, 21), 3, true, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT,
+      cv::buildOpticalFlowPyramid(img, p1, cv::Size(21, 21), 3, derivs, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT,
                                   true);
     });
     const cv::Rect box(300, 150, 220, 100);

@@ -22,6 +22,7 @@ add_library(avcd_app STATIC
   ${_avcd_app_dir}/link_budget.cpp
   ${_avcd_app_dir}/export.cpp
   ${_avcd_app_dir}/runtime.cpp
+  ${_avcd_app_dir}/memory_trim.cpp
   ${_avcd_app_dir}/startup.cpp
   ${_avcd_app_dir}/serial_source.cpp
   ${_avcd_app_dir}/camera_worker.cpp

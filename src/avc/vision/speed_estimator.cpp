@@ -166,15 +166,15 @@ Status SpeedEstimator::configure(const VisionConfig& cfg) {
   m.morph.configure(w, h);
   m.labeler.configure(w, h, cfg.max_blobs);
 
-  // Pyramids: build once on a blank image so every level (and its derivative) exists at its
-  // final size; later builds into the same vectors reuse the buffers.
+  // Pyramids: build once on a blank image so every level exists at its final size; later
+  // builds into the same vectors reuse the buffers (detail::kPyramidDerivatives: why no derivatives).
   const cv::Mat blank(h, w, CV_8UC1, cv::Scalar(0));
   m.pyr_prev.clear();
   m.pyr_curr.clear();
-  cv::buildOpticalFlowPyramid(blank, m.pyr_prev, win, cfg.lk_max_level, true, cv::BORDER_REFLECT_101,
-                              cv::BORDER_CONSTANT, true);
-  cv::buildOpticalFlowPyramid(blank, m.pyr_curr, win, cfg.lk_max_level, true, cv::BORDER_REFLECT_101,
-                              cv::BORDER_CONSTANT, true);
+  cv::buildOpticalFlowPyramid(blank, m.pyr_prev, win, cfg.lk_max_level, detail::kPyramidDerivatives,
+                              cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, true);
+  cv::buildOpticalFlowPyramid(blank, m.pyr_curr, win, cfg.lk_max_level, detail::kPyramidDerivatives,
+                              cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, true);
 
   const std::size_t max_pts = cfg.max_tracks * static_cast<std::size_t>(cfg.max_features);
   m.lk_prev.clear();

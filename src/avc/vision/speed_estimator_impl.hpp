@@ -23,6 +23,12 @@ namespace detail {
 
 inline constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
 inline constexpr double kNsPerS = 1e9;
+/// The LK pyramids keep image levels only: cv::SparsePyrLKOpticalFlow::calc() then computes the
+/// previous pyramid's Scharr derivatives itself, level by level into one scratch buffer (the same
+/// calcSharrDeriv + constant border as buildOpticalFlowPyramid's, so the same flow, and once per
+/// frame either way: calc() runs once per frame). Stored, the derivatives (2 x 16 bit per pixel,
+/// every level, both pyramids) took 2.6 MiB at 640 x 320 (docs/avcd.md, "Memory budget").
+inline constexpr bool kPyramidDerivatives = false;
 
 struct Track {
   bool active = false;
@@ -92,7 +98,7 @@ struct SpeedEstimator::Impl {
   double exposure_ref = 0.0;    ///< reference background brightness (grey levels)
   double exposure_alpha = 0.0;  ///< per-frame update weight of the reference
   double exposure_gain = 1.0;   ///< gain applied to the last frame
-  std::vector<cv::Mat> pyr_prev, pyr_curr;
+  std::vector<cv::Mat> pyr_prev, pyr_curr;  ///< image levels only (kPyramidDerivatives)
   std::vector<cv::Point2f> lk_prev, lk_next, corners;
   std::vector<unsigned char> lk_status;
   std::vector<float> lk_err;

@@ -157,8 +157,8 @@ void SpeedEstimator::Impl::subtract_background(const cv::Mat& img, FrameResult& 
 //    before MOG2, which may run on its level 1).
 void SpeedEstimator::Impl::build_pyramid(const cv::Mat& roi) {
   const VisionConfig& c = cfg;
-  cv::buildOpticalFlowPyramid(roi, pyr_curr, cv::Size(c.lk_window_px, c.lk_window_px), c.lk_max_level, true,
-                              cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, true);
+  cv::buildOpticalFlowPyramid(roi, pyr_curr, cv::Size(c.lk_window_px, c.lk_window_px), c.lk_max_level,
+                              detail::kPyramidDerivatives, cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, true);
 }
 
 const cv::Mat& SpeedEstimator::Impl::foreground_input(const cv::Mat& roi) {
@@ -171,10 +171,11 @@ const cv::Mat& SpeedEstimator::Impl::foreground_input(const cv::Mat& roi) {
     }
     return subsampled;
   }
-  // levels and derivatives alternate in the pyramid (built with derivatives)
+  // pyramid level 1 or 2 (levels and derivatives alternate if it is built with derivatives)
+  constexpr int step = detail::kPyramidDerivatives ? 2 : 1;
   switch (d) {
-    case 2: return pyr_curr[2];
-    case 4: return pyr_curr[4];
+    case 2: return pyr_curr[1 * step];
+    case 4: return pyr_curr[2 * step];
     default: return roi;
   }
 }

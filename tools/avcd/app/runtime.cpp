@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "daemon.hpp"
+#include "memory_trim.hpp"
 #include "processor.hpp"
 #include "runtime_shared.hpp"
 #include "serial_source.hpp"
@@ -71,6 +72,8 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
     if (std::string why = up->start(); !why.empty()) return refuse({2, why});
   }
 
+  // Start-up is done: its file pages (loader, static constructors) leave the resident set.
+  release_startup_file_pages();
   SdNotify notify;
   rt::Processor proc(sh, cfg, mode, *st.pipeline, *st.source, st.cam_source.get(), st.log, st.gout);
   std::thread serial_t([&] {
