@@ -55,7 +55,8 @@ StartError load_model(const RunMode& mode, Startup* st) {
   struct stat mst {};
   if (!mode.capture && ::stat(cfg.model.path.c_str(), &mst) != 0)
     return refused(2, "model '" + cfg.model.path + "': " + std::strerror(errno) + " (refusing to start)");
-  st->model = std::make_unique<avc::hal::ModelFile>(mode.capture ? 64 : static_cast<std::size_t>(mst.st_size) + 64);
+  // mapped read-only, not copied (hal/include/hal/model_file.hpp; docs/avcd.md "Memory budget")
+  st->model = std::make_unique<avc::hal::ModelFile>(mode.capture ? 64 : avc::hal::ModelFile::kMapped);
   avc::hal::ModelFile& model = *st->model;
   std::array<char, 512> msg{};
   if (!mode.capture && model.load(cfg.model.path.c_str(), msg) != Status::Ok)
