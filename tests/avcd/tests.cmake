@@ -23,7 +23,7 @@ avc_add_test(avcd_event_log_test
 # End to end on a simulated session (host only: it runs avc-sim and the avcd program).
 if(NOT CMAKE_CROSSCOMPILING AND TARGET avc-sim)
   avc_add_test(avcd_replay_test
-    SOURCES avcd/replay_test.cpp avcd/reject_test.cpp avcd/discard_test.cpp
+    SOURCES avcd/replay_test.cpp avcd/reject_test.cpp avcd/discard_test.cpp avcd/worst_case_test.cpp
     DEPS avcd_app avc::model avc::bow
     LABELS e2e
     TIMEOUT 1500)
@@ -41,7 +41,10 @@ if(NOT CMAKE_CROSSCOMPILING AND TARGET avc-sim)
   add_test(NAME avcd_reject_test COMMAND avcd_replay_test --gtest_filter=AvcdReject.*)
   # Objects the front end drops when they end are logged and counted (tests/avcd/discard_test.cpp).
   add_test(NAME avcd_discard_test COMMAND avcd_replay_test --gtest_filter=AvcdDiscard.*)
-  set_tests_properties(avcd_replay_durability_test avcd_camera_live_test avcd_reject_test avcd_discard_test PROPERTIES
+  # The worst case the buffers are sized from: a 13.35 m bus at walking pace (tests/avcd/worst_case_test.cpp).
+  add_test(NAME avcd_worst_case_test COMMAND avcd_replay_test --gtest_filter=AvcdWorstCase.*)
+  set_tests_properties(avcd_replay_durability_test avcd_camera_live_test avcd_reject_test avcd_discard_test
+                       avcd_worst_case_test PROPERTIES
     TIMEOUT 1500 LABELS "e2e" SKIP_RETURN_CODE 77)
 endif()
 
@@ -85,4 +88,6 @@ endif()
 
 # Toll schemes (docs/toll.md): parser, rules, the shipped tables, the loader's file:line errors.
 avc_add_test(avcd_toll_test SOURCES avcd/toll_test.cpp DEPS avcd_app TIMEOUT 60)
+# Start-up page release (tools/avcd/app/memory_trim.hpp).
+avc_add_test(avcd_memory_trim_test SOURCES avcd/memory_trim_test.cpp DEPS avcd_app TIMEOUT 60)
 target_compile_definitions(avcd_toll_test PRIVATE AVC_TOLL_DIR="${PROJECT_SOURCE_DIR}/tools/avcd/dist/toll")

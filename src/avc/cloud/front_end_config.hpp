@@ -152,12 +152,14 @@ struct TrailerConfig {
 
 /// Start-up sizes. Exceeding any is counted and flagged, never written past. The defaults are
 /// sized from the worst case avcd must take whole (docs/avcd.md, "Memory budget"): a 13.5 m bus
-/// at walking pace, 1 m/s, is about 520 scans at 37.5 Hz with up to ~140 points per scan inside
-/// the lane crop (~107 on the bus, the rest road until RANSAC removes it): 72.8k points.
+/// slow enough to fill the 1024 rows (0.5 m/s; at walking pace, 1 m/s, it is about 520 scans
+/// at 37.5 Hz), with up to ~140 points per scan inside the lane crop (~107 on the bus, the rest
+/// road until RANSAC removes it; the simulator's 13.35 m bus at 2 km/h: 905 scans, ~113 k).
+/// Buffers are reserved, not touched: a page is resident only once a vehicle writes it.
 struct FrontEndCapacity {
-  std::uint32_t max_scans_per_vehicle = 1024;    ///< rows of a vehicle's range image; longer: truncated
-  std::uint32_t max_points_per_vehicle = 81920;  ///< points of a vehicle cloud (lane crop, before road
-                                                 ///< removal); more: dropped. The bus above + 12 %
+  std::uint32_t max_scans_per_vehicle = 1024;     ///< rows of a vehicle's range image; longer: truncated
+  std::uint32_t max_points_per_vehicle = 147456;  ///< points of a vehicle cloud (lane crop, before road
+                                                  ///< removal); more: dropped. 1024 rows x 144 points
   std::uint16_t max_pending_vehicles = 2;        ///< completed vehicles waiting for pop_vehicle()
   std::uint32_t max_speed_samples = 4096;        ///< PassSpeed storage
 };
