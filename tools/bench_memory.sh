@@ -23,13 +23,10 @@ while [ $# -gt 0 ]; do
     *) echo "bench_memory.sh: unknown option $1" >&2; exit 2 ;;
   esac
 done
-BIN=build/host-release/bin
-MODEL=models/default.avcm
-for b in avcd avc-sim; do
-  [ -x "$BIN/$b" ] || { echo "bench_memory.sh: $BIN/$b not built (cmake --build --preset host-release)" >&2; exit 1; }
-done
-tmp=$(mktemp -d "${TMPDIR:-/tmp}/bench_memory.XXXXXX")
-trap 'rm -rf "$tmp"' EXIT
+BIN=build/host-release/bin MODEL=models/default.avcm
+[ -x "$BIN/avcd" ] && [ -x "$BIN/avc-sim" ] ||
+  { echo "bench_memory.sh: needs $BIN/avcd and $BIN/avc-sim (cmake --build --preset host-release)" >&2; exit 1; }
+tmp=$(mktemp -d "${TMPDIR:-/tmp}/bench_memory.XXXXXX") && trap 'rm -rf "$tmp"' EXIT
 
 peak() {  # $1 label, rest: the command -> one line: peak RSS, and the events' largest cloud
   local label=$1; shift
@@ -44,7 +41,7 @@ if ev:
     big = max(ev, key=lambda e: e["points"])
     extra = (f" ({len(ev)} events; largest cloud {big['points']} points, {big['scans']} scans, length"
              f" {big['length_m']:.2f} m; {sum(e['truncated'] for e in ev)} truncated)")
-print(f"  {sys.argv[3]:<58} peak RSS {kb / 1024:5.1f} MiB{extra}")
+print(f"  {sys.argv[3]:<62} peak RSS {kb / 1024:5.1f} MiB{extra}")
 PY
 }
 replay() {  # $1 label, $2 session, rest: options
