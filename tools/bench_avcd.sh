@@ -9,7 +9,8 @@
 #      for the camera to process the frames of the pass window);
 #   4. peak RSS of the memory budget (docs/avcd.md, "Memory budget"): avcd that exits right
 #      after start-up (a session without vehicles), and the worst case the buffers are sized
-#      from, buses and trucks at walking pace (3-3.6 km/h, about 500 scans each), --speed truth;
+#      from, buses and trucks at walking pace (3-3.6 km/h, about 500 scans each), --speed truth
+#      (tools/bench_memory.sh: the whole memory budget, the camera's peak and its split);
 #   5. aarch64 (if build/aarch64/bin/avcd exists): guest instructions of avcd replay --speed
 #      truth under qemu-aarch64 with the counting plugin (tools/qemu_insn_plugin.c) on sessions
 #      of two sizes; the difference per vehicle is the per-vehicle path (front end of its scans,

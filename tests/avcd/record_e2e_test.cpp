@@ -498,7 +498,12 @@ TEST(AvcdRecord, FramesAroundPassesFromTheFileCameraReplayToTheLiveCameraSpeeds)
               "frames, %" PRIu64 " over %" PRIu64 " (%.2f/frame) without; malloc counted: %s\n",
               live.res.allocs_camera, live.res.frames_measured, with_rec, plain.res.allocs_camera,
               plain.res.frames_measured, without, avc::test::counts_malloc() ? "yes" : "operator new only");
-  EXPECT_LE(with_rec, without + 0.5) << "the frame hook allocates (one allocation per frame shows as +1)";
+  // Counted around the hook itself: the means above differ by OpenCV's share of frames with
+  // tracks (a tracking frame's LK call allocates 12 more than a frame without features), which
+  // two live runs of one session do not hit alike; the hook's own count does not depend on it.
+  std::printf("inside the recorder's frame hook: %" PRIu64 " allocations\n", live.res.allocs_frame_hook);
+  EXPECT_EQ(live.res.allocs_frame_hook, 0u) << "the frame hook allocates";
+  EXPECT_LE(with_rec, without + 1.5) << "far more allocations per frame with the recorder on";
   if (!std::getenv("AVCD_TEST_KEEP")) fs::remove_all(dir);
 }
 

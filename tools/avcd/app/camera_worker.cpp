@@ -193,9 +193,12 @@ void CameraWorker::count_warmup() {
 /// A grabbed frame: recorded, counted, through the estimator, its results into the queue.
 void CameraWorker::on_frame() {
   last_frame_mono_ = monotonic_ns();
-  if (sh_.recorder)
+  if (sh_.recorder) {
+    const std::uint64_t a0 = begun_ ? sh_.hooks->count() : 0;
     sh_.recorder->on_frame(frame_.data(), frame_.stride(), frame_.width(), frame_.height(),
                            static_cast<std::int64_t>(frame_.t_ns) + sh_.t0_mono_ns, frame_.index);
+    if (begun_ && sh_.result) sh_.result->allocs_frame_hook += sh_.hooks->count() - a0;
+  }
   ++frames_;
   sh_.counters.frames.fetch_add(1, std::memory_order_relaxed);
   if (!up_) {

@@ -35,6 +35,9 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
   };
   // Stop signals are taken by the main thread only (sigtimedwait); block them before any thread.
   block_stop_signals();
+  // The loader's and the static constructors' file pages leave the resident set before start-up
+  // adds the model and the buffers (the start-up peak), the rest of start-up's after it.
+  release_startup_file_pages();
   auto start = std::make_unique<rt::Startup>();
   rt::Startup& st = *start;
   if (const rt::StartError e = rt::prepare(cfg_in, mode, &st); e.code != 0) return refuse(e);
@@ -72,7 +75,7 @@ int run_pipeline(const AvcdConfig& cfg_in, const RunMode& mode, const AllocHooks
     if (std::string why = up->start(); !why.empty()) return refuse({2, why});
   }
 
-  // Start-up is done: its file pages (loader, static constructors) leave the resident set.
+  // Start-up is done: the file pages it read (the model's validation, set-up code) leave too.
   release_startup_file_pages();
   SdNotify notify;
   rt::Processor proc(sh, cfg, mode, *st.pipeline, *st.source, st.cam_source.get(), st.log, st.gout);

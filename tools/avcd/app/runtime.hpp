@@ -61,6 +61,7 @@ struct RunResult {
   std::uint64_t allocs_processing = kNotMeasured;  ///< processing thread, after the first event
   std::uint64_t allocs_camera = kNotMeasured;      ///< camera thread, after the warm-up frames
   std::uint64_t frames_measured = 0;               ///< frames counted in allocs_camera
+  std::uint64_t allocs_frame_hook = 0;             ///< of allocs_camera: inside the recorder's frame hook
   std::uint64_t events_measured = 0;               ///< events counted in allocs_processing
   std::uint64_t scans_measured = 0;                ///< scans counted in allocs_serial
   int stop_signal = 0;                             ///< the stop signal that ended the run (0 none)
