@@ -41,6 +41,22 @@ std::vector<std::uint8_t> brute(const std::vector<std::uint8_t>& in, int w, int 
   return out;
 }
 
+/// Dilation, erosion, opening and closing of `in` (w x h, k) against the oracle.
+void expect_morphology_matches(BinaryMorphology& morph, const std::vector<std::uint8_t>& in, int w, int h, int k,
+                               std::uint32_t seed) {
+  std::vector<std::uint8_t> out(in.size(), 77);
+  const ConstMaskView iv(in.data(), w, h, static_cast<std::size_t>(w));
+  const MaskView ov{out.data(), w, h, static_cast<std::size_t>(w)};
+  morph.dilate(iv, ov, k);
+  EXPECT_EQ(out, brute(in, w, h, k, false)) << "dilate k=" << k << " seed=" << seed;
+  morph.erode(iv, ov, k);
+  EXPECT_EQ(out, brute(in, w, h, k, true)) << "erode k=" << k << " seed=" << seed;
+  morph.open(iv, ov, k);
+  EXPECT_EQ(out, brute(brute(in, w, h, k, true), w, h, k, false)) << "open k=" << k << " seed=" << seed;
+  morph.close(iv, ov, k);
+  EXPECT_EQ(out, brute(brute(in, w, h, k, false), w, h, k, true)) << "close k=" << k << " seed=" << seed;
+}
+
 TEST(BinaryMorphology, MatchesTheDefinition) {
   BinaryMorphology morph;
   morph.configure(80, 60);
@@ -48,18 +64,30 @@ TEST(BinaryMorphology, MatchesTheDefinition) {
     for (std::uint32_t seed : {1u, 2u, 3u}) {
       const int w = 67 + static_cast<int>(seed), h = 41 + static_cast<int>(seed);  // odd sizes, inside the maximum
       const auto in = random_mask(w, h, 0.3 + 0.2 * seed, seed * 11 + static_cast<std::uint32_t>(k));
-      std::vector<std::uint8_t> out(in.size()), out2(in.size());
-      const ConstMaskView iv(in.data(), w, h, static_cast<std::size_t>(w));
-      const MaskView ov{out.data(), w, h, static_cast<std::size_t>(w)};
-      const MaskView ov2{out2.data(), w, h, static_cast<std::size_t>(w)};
-      morph.dilate(iv, ov, k);
-      EXPECT_EQ(out, brute(in, w, h, k, false)) << "dilate k=" << k << " seed=" << seed;
-      morph.erode(iv, ov, k);
-      EXPECT_EQ(out, brute(in, w, h, k, true)) << "erode k=" << k << " seed=" << seed;
-      morph.open(iv, ov, k);
-      EXPECT_EQ(out, brute(brute(in, w, h, k, true), w, h, k, false)) << "open k=" << k;
-      morph.close(iv, ov2, k);
-      EXPECT_EQ(out2, brute(brute(in, w, h, k, false), w, h, k, true)) << "close k=" << k;
+      expect_morphology_matches(morph, in, w, h, k, seed);
+    }
+  }
+}
+
+// Foreground masks are mostly clear rows (the passes skip them): sparse specks, clear bands
+// between filled ones, a full row, the first and last rows; every operation against the oracle.
+TEST(BinaryMorphology, MasksWithClearRowsMatchTheDefinition) {
+  BinaryMorphology morph;
+  morph.configure(80, 60);
+  for (int k : {1, 3, 5, 9, 13, 21}) {
+    for (std::uint32_t seed : {4u, 5u, 6u, 7u}) {
+      const int w = 64 + static_cast<int>(seed), h = 50 + static_cast<int>(seed);
+      auto in = random_mask(w, h, seed % 2 ? 0.002 : 0.6, seed * 13 + static_cast<std::uint32_t>(k));
+      for (int y = 0; y < h; ++y) {
+        const bool clear = seed % 2 ? false : (y / (3 + static_cast<int>(seed))) % 2 == 1;  // bands of rows
+        const bool full = y == static_cast<int>(seed) * 3;
+        for (int x = 0; x < w; ++x) {
+          std::uint8_t& v = in[static_cast<std::size_t>(y) * w + x];
+          if (clear) v = 0;
+          if (full) v = 255;
+        }
+      }
+      expect_morphology_matches(morph, in, w, h, k, seed);
     }
   }
 }

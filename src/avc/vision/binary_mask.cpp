@@ -26,6 +26,10 @@ void BinaryMorphology::configure(int max_width, int max_height) {
     v->reserve_exact(tall);
     (void)v->resize(tall);
   }
+  for (FixedVector<bool>* v : {&clear_a_, &clear_b_}) {
+    v->reserve_exact(static_cast<std::size_t>(max_height + 2 * kMaxRadius));
+    (void)v->resize(static_cast<std::size_t>(max_height + 2 * kMaxRadius));
+  }
 }
 
 // Both passes take the min (erosion) or max (dilation) of 0/255 bytes over a 1-D window of
@@ -34,6 +38,9 @@ void BinaryMorphology::configure(int max_width, int max_height) {
 // t_2c[i] = t_c[i] op t_c[i + c] until 2c > L, and out[i] = t_c[i] op t_c[i + L - c] (the two
 // windows of c overlap and cover L; op is idempotent). log2(L) + 1 byte passes instead of L - 1
 // (9 x 9: 4 instead of 8), each a byte loop the compiler vectorizes; exact.
+// Clear rows (all 0: most rows of a foreground mask) are skipped: a clear row stays clear in the
+// horizontal pass, and the vertical pass keeps a flag per (partial) row so that a window over a
+// clear row is not combined (erosion: clear; dilation: the other operand). Exact as well.
 namespace {
 void combine(const std::uint8_t* __restrict a, const std::uint8_t* __restrict b, std::uint8_t* __restrict out,
              std::size_t n, bool erode) {
@@ -43,17 +50,42 @@ void combine(const std::uint8_t* __restrict a, const std::uint8_t* __restrict b,
     for (std::size_t i = 0; i < n; ++i) out[i] = a[i] | b[i];
   }
 }
+
+bool row_clear(const std::uint8_t* p, std::size_t n) {
+  std::uint8_t acc = 0;
+  for (std::size_t i = 0; i < n; ++i) acc |= p[i];  // vectorized: OR of 16 bytes a step
+  return acc == 0;
+}
+
+// One step of the vertical doubling with clear flags: out = a op b, clear(out) set.
+void combine_rows(const std::uint8_t* a, bool ca, const std::uint8_t* b, bool cb, std::uint8_t* out, bool* cout,
+                  std::size_t n, bool erode) {
+  if (erode ? (ca || cb) : (ca && cb)) {
+    *cout = true;  // out's bytes are not written: readers look at the flag first
+    return;
+  }
+  *cout = false;
+  if (!erode && (ca || cb)) {
+    std::memcpy(out, ca ? b : a, n);
+    return;
+  }
+  combine(a, b, out, n, erode);
+}
 }  // namespace
 
 void BinaryMorphology::pass_h(ConstMaskView in, MaskView out, int r, bool erode) {
   const int w = in.width, L = 2 * r + 1;
   const std::uint8_t ident = erode ? 255 : 0;
-  const auto padded = static_cast<std::size_t>(w + 2 * r);
+  const auto padded = static_cast<std::size_t>(w + 2 * r), uw = static_cast<std::size_t>(w);
   std::uint8_t* t0 = line_a_.data();
   std::uint8_t* t1 = line_b_.data();
   for (int y = 0; y < in.height; ++y) {
+    if (row_clear(in.row(y), uw)) {  // clear in, clear out (erosion and dilation)
+      std::memset(out.row(y), 0, uw);
+      continue;
+    }
     std::memset(t0, ident, static_cast<std::size_t>(r));
-    std::memcpy(t0 + r, in.row(y), static_cast<std::size_t>(w));
+    std::memcpy(t0 + r, in.row(y), uw);
     std::memset(t0 + r + w, ident, static_cast<std::size_t>(r));
     std::uint8_t* cur = t0;
     std::uint8_t* next = t1;
@@ -62,7 +94,7 @@ void BinaryMorphology::pass_h(ConstMaskView in, MaskView out, int r, bool erode)
       combine(cur, cur + c, next, padded - 2 * c + 1, erode);
       std::swap(cur, next);
     }
-    combine(cur, cur + (static_cast<std::size_t>(L) - c), out.row(y), static_cast<std::size_t>(w), erode);
+    combine(cur, cur + (static_cast<std::size_t>(L) - c), out.row(y), uw, erode);
   }
 }
 
@@ -73,22 +105,32 @@ void BinaryMorphology::pass_v(ConstMaskView in, MaskView out, int r, bool erode)
   const int rows = h + 2 * r;
   std::uint8_t* cur = tall_a_.data();
   std::uint8_t* next = tall_b_.data();
-  for (int i = 0; i < r; ++i) {
-    std::memset(cur + static_cast<std::size_t>(i) * stride, ident, uw);
-    std::memset(cur + static_cast<std::size_t>(r + h + i) * stride, ident, uw);
+  bool* ccur = clear_a_.data();
+  bool* cnext = clear_b_.data();
+  for (int i = 0; i < r; ++i) {  // padding: the identity (clear for dilation)
+    for (const int row : {i, r + h + i}) {
+      ccur[row] = !erode;
+      if (erode) std::memset(cur + static_cast<std::size_t>(row) * stride, ident, uw);
+    }
   }
-  for (int y = 0; y < h; ++y) std::memcpy(cur + static_cast<std::size_t>(r + y) * stride, in.row(y), uw);
+  for (int y = 0; y < h; ++y) {
+    ccur[r + y] = row_clear(in.row(y), uw);
+    if (!ccur[r + y]) std::memcpy(cur + static_cast<std::size_t>(r + y) * stride, in.row(y), uw);
+  }
   int c = 1;
   for (; 2 * c <= L; c *= 2) {
     for (int i = 0; i + 2 * c <= rows; ++i) {
-      combine(cur + static_cast<std::size_t>(i) * stride, cur + static_cast<std::size_t>(i + c) * stride,
-              next + static_cast<std::size_t>(i) * stride, uw, erode);
+      combine_rows(cur + static_cast<std::size_t>(i) * stride, ccur[i], cur + static_cast<std::size_t>(i + c) * stride,
+                   ccur[i + c], next + static_cast<std::size_t>(i) * stride, &cnext[i], uw, erode);
     }
     std::swap(cur, next);
+    std::swap(ccur, cnext);
   }
   for (int y = 0; y < h; ++y) {
-    combine(cur + static_cast<std::size_t>(y) * stride, cur + static_cast<std::size_t>(y + L - c) * stride, out.row(y),
-            uw, erode);
+    bool clear = false;
+    combine_rows(cur + static_cast<std::size_t>(y) * stride, ccur[y], cur + static_cast<std::size_t>(y + L - c) * stride,
+                 ccur[y + L - c], out.row(y), &clear, uw, erode);
+    if (clear) std::memset(out.row(y), 0, uw);
   }
 }
 

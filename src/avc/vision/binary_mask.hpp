@@ -59,6 +59,7 @@ class BinaryMorphology {
   int max_width_ = 0, max_height_ = 0;
   FixedVector<std::uint8_t> a_, b_;
   FixedVector<std::uint8_t> line_a_, line_b_, tall_a_, tall_b_;  ///< padded lines for the passes
+  FixedVector<bool> clear_a_, clear_b_;                           ///< per row of tall_*: all 0 (not stored)
 };
 
 struct Blob {
