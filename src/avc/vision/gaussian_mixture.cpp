@@ -103,8 +103,10 @@ void GaussianMixtureBackground::apply(ConstMaskView image, MaskView mask, double
   const Rates r{static_cast<float>(lr), 1.f - static_cast<float>(lr), static_cast<float>(-lr * cfg_.complexity_reduction)};
   for (int y = 0; y < height_; ++y) {
     load_row(image, y);
-    update_row(y, r);
-    std::memcpy(mask.row(y), row_mask_.data(), static_cast<std::size_t>(width_));
+    // straight into the mask row when it needs no padding (a width divisible by 4)
+    std::uint8_t* out = width_ == stride_ ? mask.row(y) : row_mask_.data();
+    update_row(y, r, out);
+    if (out != mask.row(y)) std::memcpy(mask.row(y), out, static_cast<std::size_t>(width_));
   }
 }
 
@@ -115,8 +117,9 @@ void GaussianMixtureBackground::classify(ConstMaskView image, MaskView mask) {
       continue;
     }
     load_row(image, y);
-    classify_row(y);
-    std::memcpy(mask.row(y), row_mask_.data(), static_cast<std::size_t>(width_));
+    std::uint8_t* out = width_ == stride_ ? mask.row(y) : row_mask_.data();
+    classify_row(y, out);
+    if (out != mask.row(y)) std::memcpy(mask.row(y), out, static_cast<std::size_t>(width_));
   }
 }
 
@@ -135,16 +138,16 @@ void GaussianMixtureBackground::load_row(ConstMaskView image, int y) {
 // takes starts a new mode (replacing the weakest when all are used). The move of the mode that
 // took the sample is made after all modes are updated: the modes after it are not affected by
 // it, and those before it are final by then, so the result is the same.
-void GaussianMixtureBackground::update_row(int y, const Rates& r) {
+void GaussianMixtureBackground::update_row(int y, const Rates& r, std::uint8_t* out) {
   switch (cfg_.mixtures) {
-    case 1: return update_row_k<1>(y, r);
-    case 2: return update_row_k<2>(y, r);
-    case 3: return update_row_k<3>(y, r);
-    case 4: return update_row_k<4>(y, r);
-    case 5: return update_row_k<5>(y, r);
-    case 6: return update_row_k<6>(y, r);
-    case 7: return update_row_k<7>(y, r);
-    default: return update_row_k<8>(y, r);
+    case 1: return update_row_k<1>(y, r, out);
+    case 2: return update_row_k<2>(y, r, out);
+    case 3: return update_row_k<3>(y, r, out);
+    case 4: return update_row_k<4>(y, r, out);
+    case 5: return update_row_k<5>(y, r, out);
+    case 6: return update_row_k<6>(y, r, out);
+    case 7: return update_row_k<7>(y, r, out);
+    default: return update_row_k<8>(y, r, out);
   }
 }
 
@@ -200,12 +203,9 @@ bool shadow(const MixtureConfig& c, const float* b, int lane, float x, int nmode
 
 }  // namespace
 
-// The 4 mask bytes of a block: 0 background, else shadow_value or 255.
+// The 4 mask bytes of a block with a pixel that is not background: 0 background, else
+// shadow_value or 255.
 void GaussianMixtureBackground::write_mask(const float* b, v4f x, v4i nm, v4i bg, std::uint8_t* out) const {
-  if (!any(~bg)) {
-    std::memset(out, 0, kLanes);
-    return;
-  }
   for (int l = 0; l < kLanes; ++l) {
     std::uint8_t m = 0;
     if (!bg[l]) m = cfg_.detect_shadows && shadow(cfg_, b, l, x[l], nm[l]) ? cfg_.shadow_value : 255;
@@ -222,7 +222,7 @@ void GaussianMixtureBackground::write_mask(const float* b, v4f x, v4i nm, v4i bg
 // took the sample is made after all modes are updated: the modes after it are not affected by
 // it, and those before it are final by then, so the result is the same.
 template <int K>
-void GaussianMixtureBackground::update_row_k(int y, const Rates& r) {
+void GaussianMixtureBackground::update_row_k(int y, const Rates& r, std::uint8_t* out) {
   const v4f alpha = splat(r.alpha), alpha1 = splat(r.alpha1), prune = splat(r.prune);
   const v4f neg_prune = splat(-r.prune);
   const v4f Tb = splat(cfg_.var_threshold), TB = splat(cfg_.background_ratio), Tg = splat(cfg_.var_threshold_gen);
@@ -304,14 +304,18 @@ void GaussianMixtureBackground::update_row_k(int y, const Rates& r) {
     }
     const v4u8 n_out = __builtin_convertvector(nm, v4u8);
     std::memcpy(modes + x0, &n_out, sizeof n_out);
-    write_mask(b, x, nm, bg, row_mask_.data() + x0);
+    if (any(~bg)) {
+      write_mask(b, x, nm, bg, out + x0);
+    } else {
+      std::memset(out + x0, 0, kLanes);  // all 4 background (most blocks): no call
+    }
   }
 }
 
 // The classification of update_row without the update: background when a mode within Tb
 // variances comes before the heavier modes weigh TB, looking up to the first mode within Tg
 // variances (the one an update would take the sample into); shadows as there.
-void GaussianMixtureBackground::classify_row(int y) {
+void GaussianMixtureBackground::classify_row(int y, std::uint8_t* out) {
   const int K = cfg_.mixtures;
   const v4f Tb = splat(cfg_.var_threshold), TB = splat(cfg_.background_ratio), Tg = splat(cfg_.var_threshold_gen);
   const std::size_t row0 = static_cast<std::size_t>(y) * static_cast<std::size_t>(stride_);
@@ -331,7 +335,11 @@ void GaussianMixtureBackground::classify_row(int y) {
       open &= ~(dist2 < Tg * vk) & (splat(k + 1) < nm);
       total += W(b, k);
     }
-    write_mask(b, x, nm, bg, row_mask_.data() + x0);
+    if (any(~bg)) {
+      write_mask(b, x, nm, bg, out + x0);
+    } else {
+      std::memset(out + x0, 0, kLanes);  // all 4 background (most blocks): no call
+    }
   }
 }
 

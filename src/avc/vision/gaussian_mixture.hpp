@@ -58,11 +58,11 @@ class GaussianMixtureBackground {
     float alpha, alpha1, prune;
   };
   void reset_model();
-  void update_row(int y, const Rates& r);
+  void update_row(int y, const Rates& r, std::uint8_t* out);
   template <int K>
-  void update_row_k(int y, const Rates& r);
+  void update_row_k(int y, const Rates& r, std::uint8_t* out);
   void load_row(ConstMaskView image, int y);
-  void classify_row(int y);
+  void classify_row(int y, std::uint8_t* out);
   void write_mask(const float* b, v4f x, v4i nm, v4i bg, std::uint8_t* out) const;
 
   MixtureConfig cfg_{};
@@ -72,7 +72,7 @@ class GaussianMixtureBackground {
   FixedVector<float> model_;
   FixedVector<std::uint8_t> modes_;          ///< modes used per pixel
   FixedVector<float> row_;                   ///< one input row as float (padded with 0)
-  FixedVector<std::uint8_t> row_mask_;       ///< one mask row (padded)
+  FixedVector<std::uint8_t> row_mask_;       ///< one mask row (padded; used when width % 4 != 0)
   std::uint64_t frames_ = 0;
 };
 

@@ -139,13 +139,14 @@ Status SpeedEstimator::configure(const VisionConfig& cfg) {
     fw = (fw + 1) / 2;
     fh = (fh + 1) / 2;
   }
-  m.mog_out.create(fh, fw, CV_8UC1);
+  m.mog_out.create(cfg.mog2_opencv ? fh : 1, cfg.mog2_opencv ? fw : 1, CV_8UC1);  // OpenCV's 0/127/255 mask
   if (!cfg.mog2_opencv) {
     MixtureConfig mc;
     mc.history = std::max(1, cfg.mog2_history / cfg.background_update_interval);
     mc.var_threshold = static_cast<float>(cfg.mog2_var_threshold);
     mc.detect_shadows = cfg.mog2_detect_shadows;
     mc.mixtures = cfg.mog2_mixtures;
+    mc.shadow_value = 0;  // shadows are not foreground: the model writes fg_raw (0/255) itself
     if (m.mixture.configure(fw, fh, mc) != Status::Ok) return m.fail(Status::InvalidArgument, "background model: bad size");
   }
   m.fg_raw.create(fh, fw, CV_8UC1);

@@ -80,7 +80,7 @@ struct SpeedEstimator::Impl {
   cv::Ptr<cv::BackgroundSubtractorMOG2> mog2;  ///< only with cfg.mog2_opencv
   GaussianMixtureBackground mixture;           ///< otherwise
   cv::Ptr<cv::SparsePyrLKOpticalFlow> lk;
-  cv::Mat mog_out;                    ///< MOG2's mask: 0, 127 (shadow), 255
+  cv::Mat mog_out;                    ///< OpenCV's MOG2 mask: 0, 127 (shadow), 255 (only with mog2_opencv)
   cv::Mat fg_raw, fg_open, fg_small;  ///< foreground (0/255) at its resolution: raw, opened, closed
   cv::Mat fg;                         ///< the cleaned foreground at the ROI's resolution
   cv::Mat subsampled;                 ///< the ROI's every d-th pixel (foreground_subsample)
@@ -97,6 +97,7 @@ struct SpeedEstimator::Impl {
   std::vector<unsigned char> lk_status;
   std::vector<float> lk_err;
   bool prev_valid = false;
+  bool pyr_curr_built = false;  ///< pyr_curr holds this frame's pyramid (made only when needed)
 
   BinaryMorphology morph;
   BlobLabeler labeler;
@@ -150,6 +151,7 @@ struct SpeedEstimator::Impl {
   void coast_dark(const FrameContext& x, FrameResult& r);        ///< a dark frame: tracks coast
   void subtract_background(const cv::Mat& img, FrameResult& r);  ///< 1. MOG2 -> fg_raw
   void build_pyramid(const cv::Mat& roi);                        ///< 2. pyr_curr
+  void ensure_pyramid(const cv::Mat& roi, Stage resume);         ///< 2. pyr_curr unless made; back to `resume`
   const cv::Mat& foreground_input(const cv::Mat& roi);           ///< 1. the ROI or a pyramid level
   void end_warmup_frame();
   std::span<const Blob> extract_blobs(FrameResult& r);         ///< 3. fg_raw -> fg -> blobs

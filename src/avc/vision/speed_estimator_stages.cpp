@@ -39,8 +39,11 @@ Status SpeedEstimator::Impl::process_frame(const GrayFrame& f, FrameResult& r) {
   }
   enter(Stage::Exposure);
   x.roi = compensate_exposure(x.raw, cfg, &r);
-  enter(Stage::Pyramid);
-  build_pyramid(x.roi);
+  pyr_curr_built = false;
+  if (cfg.foreground_decimation > 1 && !cfg.foreground_subsample) {  // MOG2 runs on a level of it
+    enter(Stage::Pyramid);
+    build_pyramid(x.roi);
+  }
   enter(Stage::Background);
   subtract_background(foreground_input(x.roi), r);
   if (frames_seen <= static_cast<std::uint64_t>(cfg.warmup_frames)) {
@@ -138,14 +141,16 @@ void SpeedEstimator::Impl::subtract_background(const cv::Mat& img, FrameResult& 
   if (r.background_frozen) ++stats.frozen_frames;
   const double rate = r.background_frozen ? 0.0 : c.mog2_learning_rate;
   const auto interval = static_cast<std::uint64_t>(c.background_update_interval);
-  if (mog2) {
-    mog2->apply(img, mog_out, rate);
-  } else if (interval <= 1 || frames_seen % interval == 0) {
-    mixture.apply(cview(img), view(mog_out), rate);
-  } else {
-    mixture.classify(cview(img), view(mog_out));
-  }
   ++frames_seen;
+  if (!mog2) {  // ours marks shadows 0 (configure): its mask is the foreground
+    if (interval <= 1 || (frames_seen - 1) % interval == 0) {
+      mixture.apply(cview(img), view(fg_raw), rate);
+    } else {
+      mixture.classify(cview(img), view(fg_raw));
+    }
+    return;
+  }
+  mog2->apply(img, mog_out, rate);
   for (int y = 0; y < mog_out.rows; ++y) {
     const std::uint8_t* s = mog_out.ptr<std::uint8_t>(y);
     std::uint8_t* d = fg_raw.ptr<std::uint8_t>(y);
@@ -153,12 +158,24 @@ void SpeedEstimator::Impl::subtract_background(const cv::Mat& img, FrameResult& 
   }
 }
 
-// 2. Pyramid of this frame (needed even in warm-up so that the next frame can track; made
-//    before MOG2, which may run on its level 1).
+// 2. Pyramid of this frame, made only when a frame needs it (docs/camera.md "Cost on the board"):
+//    as LK's next image when a track has features to follow in this frame (track_features), or
+//    as the next frame's previous image when a track ends this frame with features (end_frame).
+//    A frame without either (no vehicle in view: about half the frames) makes none; the results
+//    are the same as building it every frame. With MOG2 on a smoothed level (foreground_decimation
+//    > 1 without foreground_subsample) it is made before MOG2, every frame.
 void SpeedEstimator::Impl::build_pyramid(const cv::Mat& roi) {
   const VisionConfig& c = cfg;
   cv::buildOpticalFlowPyramid(roi, pyr_curr, cv::Size(c.lk_window_px, c.lk_window_px), c.lk_max_level, true,
                               cv::BORDER_REFLECT_101, cv::BORDER_CONSTANT, true);
+  pyr_curr_built = true;
+}
+
+void SpeedEstimator::Impl::ensure_pyramid(const cv::Mat& roi, Stage resume) {
+  if (pyr_curr_built) return;
+  enter(Stage::Pyramid);
+  build_pyramid(roi);
+  enter(resume);
 }
 
 const cv::Mat& SpeedEstimator::Impl::foreground_input(const cv::Mat& roi) {
@@ -246,7 +263,10 @@ void SpeedEstimator::Impl::track_features(const FrameContext& x, FrameResult& r)
     }
     t.lk_count = t.pts.size();
   }
-  if (!lk_prev.empty()) lk->calc(pyr_prev, pyr_curr, lk_prev, lk_next, lk_status, lk_err);
+  if (!lk_prev.empty()) {
+    ensure_pyramid(x.roi, Stage::Track);
+    lk->calc(pyr_prev, pyr_curr, lk_prev, lk_next, lk_status, lk_err);
+  }
   r.features = static_cast<std::uint16_t>(std::min<std::size_t>(lk_prev.size(), 65535));
 }
 
@@ -568,6 +588,9 @@ void SpeedEstimator::Impl::start_new_tracks(const FrameContext& x, FrameResult& 
 }
 
 void SpeedEstimator::Impl::end_frame(const FrameContext& x, FrameResult& r) {
+  bool follow = false;  // a track with features: the next frame's LK needs this frame's pyramid
+  for (std::size_t i = 0; i < cfg.max_tracks; ++i) follow = follow || (tracks[i].active && !tracks[i].pts.empty());
+  if (follow) ensure_pyramid(x.roi, Stage::Update);
   std::swap(pyr_prev, pyr_curr);
   prev_valid = true;
   if (cfg.detect_on_motion) {
