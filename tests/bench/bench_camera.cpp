@@ -26,6 +26,7 @@
 #include <cstring>
 #include <string>
 
+#include "avc/cloud/front_end_config.hpp"
 #include "avc/vision/speed_estimator.hpp"
 #include "camera/synthetic_video.hpp"
 #include "camera/vision_overrides.hpp"
@@ -76,6 +77,9 @@ bool session_config(const std::string& dir, avc::vision::VisionConfig* v) {
                                             sc.cam_cx_px.value_or(320.0), sc.cam_cy_px.value_or(240.0), pos,
                                             sc.cam_yaw_deg.value_or(0.0), sc.cam_pitch_deg.value_or(0.0),
                                             sc.cam_roll_deg.value_or(0.0), sc.cam_plane_y_m.value_or(3.0));
+  avc::cloud::FrontEndConfig fe;  // the lane as avcd takes it from scene.json (lane_band)
+  avc::hal::apply_scene(sc, &fe);
+  v->lane = avc::vision::lane_volume(fe.lane.near_edge_m, fe.lane.width_m, fe.lane.margin_m, fe.lane.max_height_m);
   return true;
 }
 

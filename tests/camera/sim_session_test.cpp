@@ -72,6 +72,8 @@ avc::vision::VisionConfig config_for(const json& scene, double* plane_y, double*
   v.camera = avc::vision::side_plane_model(c.at("fx_px"), c.at("fy_px"), c.at("cx_px"), c.at("cy_px"),
                                            {p[0].get<double>(), p[1].get<double>(), p[2].get<double>()},
                                            c.at("yaw_deg"), c.at("pitch_deg"), c.at("roll_deg"), *plane_y);
+  // the lane's space as avcd takes it (lane_band): [lane] margin_m 0.3 and max_height_m 4.8, avcd's defaults
+  v.lane = avc::vision::lane_volume(lane.at("near_edge_m").get<double>(), lane.at("width_m").get<double>(), 0.3, 4.8);
   return v;
 }
 

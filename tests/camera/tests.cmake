@@ -8,6 +8,7 @@ if(TARGET avc::vision)
   avc_add_test(vision_mask_test SOURCES camera/mask_test.cpp DEPS avc::vision LABELS camera TIMEOUT 120)
   avc_add_test(vision_gaussian_mixture_test SOURCES camera/gaussian_mixture_test.cpp DEPS avc::vision avc::opencv LABELS camera TIMEOUT 300)
   avc_add_test(vision_ghost_filter_test SOURCES camera/ghost_filter_test.cpp DEPS avc::vision LABELS camera TIMEOUT 60)
+  avc_add_test(vision_lane_band_test SOURCES camera/lane_band_test.cpp DEPS avc::vision LABELS camera TIMEOUT 60)
   avc_add_test(vision_estimator_test
     SOURCES camera/estimator_test.cpp camera/aligned_alloc_counter.cpp
     DEPS avc::vision avc::speed avc::opencv LABELS camera TIMEOUT 600

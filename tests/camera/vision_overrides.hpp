@@ -47,6 +47,8 @@ inline const VisionKey kVisionKeys[] = {
     AVC_VISION_KEY(mog2_mixtures),
     AVC_VISION_KEY(mog2_opencv),
     AVC_VISION_KEY(background_update_interval),
+    AVC_VISION_KEY(lane_band),
+    AVC_VISION_KEY(lane_band_margin_px),
 };
 #undef AVC_VISION_KEY
 

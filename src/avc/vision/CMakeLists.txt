@@ -3,7 +3,7 @@
 if(AVC_WITH_OPENCV)
   avc_add_module(vision
     SOURCES camera_model.cpp binary_mask.cpp speed_estimator.cpp speed_estimator_stages.cpp
-    speed_estimator_pixels.cpp ghost_filter.cpp gaussian_mixture.cpp
+    speed_estimator_pixels.cpp ghost_filter.cpp gaussian_mixture.cpp lane_band.cpp
     DEPS avc::speed avc::opencv)
   # The per-pixel mask loops are optimized (and vectorized) in every build type, so that the
   # Debug + ASan suite processes frames at a usable rate; they are byte AND/OR loops, exact in

@@ -99,6 +99,8 @@ Status validate(const VisionConfig& c, std::span<char> why) {
     return bad("ghost", "min_motion_px and static_feature_min_px must be >= 0, static_feature_ratio in [0, 1]");
   }
   if (c.max_freeze_frames < 0) return bad("max_freeze_frames", "must be >= 0");
+  if (c.lane_band_margin_px < 0 || c.lane_band_margin_px > 4096) return bad("lane_band_margin_px", "must be 0..4096");
+  if (c.lane_band && c.lane.set() && !(c.lane.z_max_m > 0.0)) return bad("lane", "z_max_m must be > 0");
   if (c.min_measurements < 1) return bad("min_measurements", "must be >= 1");
   if (c.max_track_samples < 1 || c.finished_capacity < 1) return bad("max_track_samples", "capacities must be >= 1");
   if (validate(c.camera) != Status::Ok) {
@@ -109,6 +111,28 @@ Status validate(const VisionConfig& c, std::span<char> why) {
     return bad("kalman", "measurement_sigma_mps must be > 0 and process_noise_q >= 0");
   }
   if (!why.empty()) why[0] = '\0';
+  return Status::Ok;
+}
+
+// The rows of the foreground (fh rows, at its resolution) that MOG2 covers: those that see into
+// cfg.lane (lane_band.hpp) plus the margin, or all.
+Status SpeedEstimator::Impl::choose_band(int fh) {
+  band_y0 = 0;
+  band_y1 = fh;
+  if (!cfg.lane_band || !cfg.lane.set()) return Status::Ok;
+  const RoiRect& r = cfg.roi;
+  int a = 0, b = 0;
+  if (!rows_seeing(cfg.camera, cfg.lane, r.x, r.x + r.width, r.y, r.y + r.height, &a, &b)) {
+    return fail(Status::InvalidArgument,
+                "vision.lane: no ROI row sees the lane's space (y %.2f..%.2f m, up to %.2f m high): check the camera "
+                "pose, or set lane_band off",
+                cfg.lane.y_min_m, cfg.lane.y_max_m, cfg.lane.z_max_m);
+  }
+  a = std::max(a - r.y - cfg.lane_band_margin_px, 0);
+  b = std::min(b - r.y + cfg.lane_band_margin_px, r.height);
+  const int d = cfg.foreground_decimation;
+  band_y0 = a / d;
+  band_y1 = std::min((b + d - 1) / d, fh);
   return Status::Ok;
 }
 
@@ -140,6 +164,7 @@ Status SpeedEstimator::configure(const VisionConfig& cfg) {
     fh = (fh + 1) / 2;
   }
   m.mog_out.create(cfg.mog2_opencv ? fh : 1, cfg.mog2_opencv ? fw : 1, CV_8UC1);  // OpenCV's 0/127/255 mask
+  if (const Status s = m.choose_band(fh); s != Status::Ok) return s;
   if (!cfg.mog2_opencv) {
     MixtureConfig mc;
     mc.history = std::max(1, cfg.mog2_history / cfg.background_update_interval);
@@ -147,9 +172,11 @@ Status SpeedEstimator::configure(const VisionConfig& cfg) {
     mc.detect_shadows = cfg.mog2_detect_shadows;
     mc.mixtures = cfg.mog2_mixtures;
     mc.shadow_value = 0;  // shadows are not foreground: the model writes fg_raw (0/255) itself
-    if (m.mixture.configure(fw, fh, mc) != Status::Ok) return m.fail(Status::InvalidArgument, "background model: bad size");
+    if (m.mixture.configure(fw, m.band_y1 - m.band_y0, mc) != Status::Ok)
+      return m.fail(Status::InvalidArgument, "background model: bad size");
   }
   m.fg_raw.create(fh, fw, CV_8UC1);
+  m.fg_raw.setTo(0);  // rows outside the band are never written
   m.fg_open.create(fh, fw, CV_8UC1);
   const bool decimated = cfg.foreground_decimation > 1;  // else these two are not used
   m.fg_small.create(decimated ? fh : 1, decimated ? fw : 1, CV_8UC1);
@@ -404,6 +431,11 @@ TrackView SpeedEstimator::track(std::size_t k) const {
 
 const std::uint8_t* SpeedEstimator::foreground() const { return impl_->fg.data; }
 std::size_t SpeedEstimator::foreground_stride() const { return impl_->fg.step[0]; }
+void SpeedEstimator::foreground_rows(int* first, int* end) const {
+  const int d = impl_->cfg.foreground_decimation;
+  *first = impl_->band_y0 * d;
+  *end = std::min(impl_->band_y1 * d, impl_->cfg.roi.height);
+}
 double SpeedEstimator::view_x_min_m() const { return impl_->view_x_min; }
 double SpeedEstimator::view_x_max_m() const { return impl_->view_x_max; }
 std::int64_t SpeedEstimator::measurement_t_ns() const { return impl_->measured_t_ns; }

@@ -41,6 +41,7 @@
 #include "avc/speed/speed_track.hpp"
 #include "avc/vision/camera_model.hpp"
 #include "avc/vision/ghost_filter.hpp"
+#include "avc/vision/lane_band.hpp"
 
 namespace avc::vision {
 
@@ -105,6 +106,15 @@ struct VisionConfig {
   /// foreground (toll booths, queues) ...
   double stopped_speed_mps = 0.3;
   int max_freeze_frames = 1500;  ///< ... for at most this many frames in a row (60 s)
+  /// The lane's space (lane_band.hpp; avcd sets it from [lane]: the edges +- margin_m, up to
+  /// max_height_m). With lane_band on, MOG2 runs only on the ROI rows that see into it, widened by
+  /// lane_band_margin_px on both sides; the other rows (road nearer to the camera than the lane,
+  /// sky above the tallest vehicle) are never foreground, and the model holds only the band's
+  /// rows (docs/camera.md "Cost on the board"). Off by default: on the simulated long buses in
+  /// stop and go it lost a bus (-18.7 %, vision_bus_stop_go_test), for 10 % of the cost.
+  LaneVolume lane{};
+  bool lane_band = false;
+  int lane_band_margin_px = 8;
 
   // Foreground blobs
   int open_kernel_px = 3;       ///< opening (speck removal) kernel, odd (1 = off)
@@ -304,6 +314,8 @@ class SpeedEstimator {
   /// The cleaned foreground mask of the last processed frame (ROI size, 0/255), and its stride.
   const std::uint8_t* foreground() const;
   std::size_t foreground_stride() const;
+  /// ROI rows [*first, *end) the background model covers (all rows unless lane_band cut them).
+  void foreground_rows(int* first, int* end) const;
   /// Along-lane extent [min, max] of the ROI on the motion plane (m); NaN for nominal models.
   double view_x_min_m() const;
   double view_x_max_m() const;

@@ -83,6 +83,7 @@ struct SpeedEstimator::Impl {
   cv::Mat mog_out;                    ///< OpenCV's MOG2 mask: 0, 127 (shadow), 255 (only with mog2_opencv)
   cv::Mat fg_raw, fg_open, fg_small;  ///< foreground (0/255) at its resolution: raw, opened, closed
   cv::Mat fg;                         ///< the cleaned foreground at the ROI's resolution
+  int band_y0 = 0, band_y1 = 0;       ///< rows of fg_raw that MOG2 covers (lane_band); the rest stay 0
   cv::Mat subsampled;                 ///< the ROI's every d-th pixel (foreground_subsample)
   cv::Mat detect_mask, detect_mask_eroded;
   cv::Mat norm;                          ///< exposure-compensated ROI
@@ -143,6 +144,8 @@ struct SpeedEstimator::Impl {
 
   MaskView view(cv::Mat& m) { return {m.data, m.cols, m.rows, m.step[0]}; }
   ConstMaskView cview(const cv::Mat& m) const { return {m.data, m.cols, m.rows, m.step[0]}; }
+
+  Status choose_band(int fh);  ///< configure(): band_y0, band_y1 from cfg.lane
 
   // One frame, in order (speed_estimator_stages.cpp). process_frame() is the sequence.
   Status process_frame(const GrayFrame& f, FrameResult& r);

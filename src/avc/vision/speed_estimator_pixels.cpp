@@ -45,9 +45,13 @@ float SpeedEstimator::Impl::mean_luma(const cv::Mat& roi) const {
 cv::Mat SpeedEstimator::Impl::compensate_exposure(const cv::Mat& raw, const VisionConfig& c, FrameResult* r) {
   r->exposure_gain = 1.f;
   if (c.exposure_time_constant_s <= 0.0) return raw;
-  // mean of last frame's background pixels, on a 4-px grid
-  std::uint64_t sum = 0, n = 0;
-  for (int y = 0; y < raw.rows; y += 4) {
+  // mean of last frame's background pixels, on a 4-px grid, over the rows MOG2 covers (lane_band:
+  // the rows outside are never foreground, so they would count as background even when a vehicle
+  // fills the band)
+  std::uint64_t sum = 0, n = 0, rows = 0;
+  const int d = c.foreground_decimation;
+  const int y_end = std::min(band_y1 * d, raw.rows);
+  for (int y = (band_y0 * d + 3) / 4 * 4; y < y_end; y += 4, ++rows) {
     const std::uint8_t* p = raw.ptr<std::uint8_t>(y);
     const std::uint8_t* q = fg.ptr<std::uint8_t>(y);
     for (int x = 0; x < raw.cols; x += 4) {
@@ -57,8 +61,7 @@ cv::Mat SpeedEstimator::Impl::compensate_exposure(const cv::Mat& raw, const Visi
       }
     }
   }
-  const std::uint64_t total =
-      static_cast<std::uint64_t>((raw.rows + 3) / 4) * static_cast<std::uint64_t>((raw.cols + 3) / 4);
+  const std::uint64_t total = rows * static_cast<std::uint64_t>((raw.cols + 3) / 4);
   double gain = exposure_gain;  // hardly any background visible (a vehicle fills the ROI): keep the last gain
   if (n >= total / 10) {
     const double now = static_cast<double>(sum) / static_cast<double>(n);

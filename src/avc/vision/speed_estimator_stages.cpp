@@ -142,16 +142,19 @@ void SpeedEstimator::Impl::subtract_background(const cv::Mat& img, FrameResult& 
   const double rate = r.background_frozen ? 0.0 : c.mog2_learning_rate;
   const auto interval = static_cast<std::uint64_t>(c.background_update_interval);
   ++frames_seen;
+  const cv::Mat in = img.rowRange(band_y0, band_y1);  // lane_band: the rows that see the lane
+  cv::Mat fg_band = fg_raw.rowRange(band_y0, band_y1);
   if (!mog2) {  // ours marks shadows 0 (configure): its mask is the foreground
     if (interval <= 1 || (frames_seen - 1) % interval == 0) {
-      mixture.apply(cview(img), view(fg_raw), rate);
+      mixture.apply(cview(in), view(fg_band), rate);
     } else {
-      mixture.classify(cview(img), view(fg_raw));
+      mixture.classify(cview(in), view(fg_band));
     }
     return;
   }
-  mog2->apply(img, mog_out, rate);
-  for (int y = 0; y < mog_out.rows; ++y) {
+  cv::Mat mog_band = mog_out.rowRange(band_y0, band_y1);  // a header of the right size: no allocation
+  mog2->apply(in, mog_band, rate);
+  for (int y = band_y0; y < band_y1; ++y) {
     const std::uint8_t* s = mog_out.ptr<std::uint8_t>(y);
     std::uint8_t* d = fg_raw.ptr<std::uint8_t>(y);
     for (int x = 0; x < mog_out.cols; ++x) d[x] = s[x] == 255 ? 255 : 0;

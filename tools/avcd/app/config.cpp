@@ -856,6 +856,10 @@ std::vector<ConfigKey> config_keys(AvcdConfig& c) {
   k.push_back(key_int("camera", "min_blob_area_px", "px", "smaller foreground blobs are ignored", vi.min_blob_area_px,
                       1, 10000000));
   k.push_back(key_int("camera", "max_features", "features", "KLT features per track", vi.max_features, 5, 10000));
+  k.push_back(key_bool("camera", "lane_band",
+                       "background model only on the image rows that see the lane's space ([lane] edges, margin_m, "
+                       "max_height_m); off: every row (docs/camera.md)",
+                       vi.lane_band));
   k.push_back(
       key_int("camera", "lk_window_px", "px", "pyramidal Lucas-Kanade window side (odd)", vi.lk_window_px, 3, 101));
   k.push_back(key_int("camera", "lk_max_level", "levels", "pyramid levels above the base", vi.lk_max_level, 0, 8));

@@ -170,6 +170,8 @@ StartError set_up_camera(const RunMode& mode, Startup* st) {
   cs.vision.camera = avc::vision::side_plane_model(cfg.camera.fx_px, cfg.camera.fy_px, cfg.camera.cx_px,
                                                    cfg.camera.cy_px, cfg.camera.position_m, cfg.camera.yaw_deg,
                                                    cfg.camera.pitch_deg, cfg.camera.roll_deg, cfg.camera.plane_y_m);
+  const auto& lane = cfg.front_end.lane;  // the rows MOG2 covers (camera.lane_band, docs/camera.md)
+  cs.vision.lane = avc::vision::lane_volume(lane.near_edge_m, lane.width_m, lane.margin_m, lane.max_height_m);
   avc::hal::CameraSpec spec;
   if (!mode.replay && avc::hal::parse_camera_spec(cfg.camera.device, &spec) != Status::Ok)
     return refused(2, "camera.device: invalid camera spec '" + cfg.camera.device + "'");
