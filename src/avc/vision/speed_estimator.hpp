@@ -95,7 +95,7 @@ struct VisionConfig {
   /// size nearest k / d, at least 1).
   /// With OpenCV's MOG2, 4 brought the path from 50.8 to 12.7 M aarch64 instructions per frame
   /// but lost vehicles in the demo session, and 2 fails the synthetic tests (docs/camera.md
-  /// "Cost on the board"), so the default stays 1 (our MOG2: 22.7 M at full resolution).
+  /// "Cost on the board"), so the default stays 1 (session 7: 18.1 M at full resolution).
   int foreground_decimation = 1;
   /// Decimate by taking every d-th pixel of every d-th row instead (no smoothing: MOG2 sees the
   /// pixels' own noise, as at full resolution; the smoothed pyramid level left ghosts that lasted
