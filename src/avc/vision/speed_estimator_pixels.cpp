@@ -1,5 +1,6 @@
 // The estimator's per-pixel helpers (speed_estimator_stages.cpp runs them): the ROI's mean
-// luma, exposure compensation, the motion mask inside a box, and feature detection.
+// luma, exposure compensation, the motion mask inside a box, feature detection, and the
+// conversion of an image displacement to metres along the motion.
 #include <algorithm>
 #include <cmath>
 
@@ -141,6 +142,21 @@ bool SpeedEstimator::Impl::detect(Track& t, std::size_t track_index, const cv::M
     (void)t.pts.push_back(PointF{c.x + static_cast<float>(t.x0), c.y + static_cast<float>(t.y0)});
   }
   t.frames_since_detect = 0;
+  return true;
+}
+
+/// Metres along the motion of an image displacement (du_px, dv_px) at ROI pixel (x, y).
+bool SpeedEstimator::Impl::metres_of(float x, float y, float du_px, float dv_px, double* metres,
+                                     double* along_px) const {
+  double ju = 0.0, jv = 0.0;
+  if (!motion_jacobian(cfg.camera, static_cast<double>(x) + cfg.roi.x, static_cast<double>(y) + cfg.roi.y, &ju, &jv)) {
+    return false;
+  }
+  const double jj = ju * ju + jv * jv;
+  if (!(jj > 1e-12)) return false;
+  const double dot = ju * du_px + jv * dv_px;
+  *metres = dot / jj;               // least-squares ds with J ds = d
+  *along_px = dot / std::sqrt(jj);  // displacement along the motion's image direction
   return true;
 }
 

@@ -603,22 +603,4 @@ void SpeedEstimator::Impl::end_frame(const FrameContext& x, FrameResult& r) {
   for (std::size_t i = 0; i < cfg.max_tracks; ++i) r.tracks = static_cast<std::uint16_t>(r.tracks + tracks[i].active);
 }
 
-// ---------------------------------------------------------------------------------------------
-// Helpers of the stages
-
-/// Metres along the motion of an image displacement (du_px, dv_px) at ROI pixel (x, y).
-bool SpeedEstimator::Impl::metres_of(float x, float y, float du_px, float dv_px, double* metres,
-                                     double* along_px) const {
-  double ju = 0.0, jv = 0.0;
-  if (!motion_jacobian(cfg.camera, static_cast<double>(x) + cfg.roi.x, static_cast<double>(y) + cfg.roi.y, &ju, &jv)) {
-    return false;
-  }
-  const double jj = ju * ju + jv * jv;
-  if (!(jj > 1e-12)) return false;
-  const double dot = ju * du_px + jv * dv_px;
-  *metres = dot / jj;               // least-squares ds with J ds = d
-  *along_px = dot / std::sqrt(jj);  // displacement along the motion's image direction
-  return true;
-}
-
 }  // namespace avc::vision
