@@ -1,5 +1,6 @@
 // The estimator's per-pixel helpers (speed_estimator_stages.cpp runs them): the ROI's mean
-// luma, exposure compensation, the motion mask inside a box, and feature detection.
+// luma, exposure compensation, the motion mask inside a box, feature detection, and the
+// conversion of an image displacement to metres along the motion.
 #include <algorithm>
 #include <cmath>
 
@@ -45,9 +46,13 @@ float SpeedEstimator::Impl::mean_luma(const cv::Mat& roi) const {
 cv::Mat SpeedEstimator::Impl::compensate_exposure(const cv::Mat& raw, const VisionConfig& c, FrameResult* r) {
   r->exposure_gain = 1.f;
   if (c.exposure_time_constant_s <= 0.0) return raw;
-  // mean of last frame's background pixels, on a 4-px grid
-  std::uint64_t sum = 0, n = 0;
-  for (int y = 0; y < raw.rows; y += 4) {
+  // mean of last frame's background pixels, on a 4-px grid, over the rows MOG2 covers (lane_band:
+  // the rows outside are never foreground, so they would count as background even when a vehicle
+  // fills the band)
+  std::uint64_t sum = 0, n = 0, rows = 0;
+  const int d = c.foreground_decimation;
+  const int y_end = std::min(band_y1 * d, raw.rows);
+  for (int y = (band_y0 * d + 3) / 4 * 4; y < y_end; y += 4, ++rows) {
     const std::uint8_t* p = raw.ptr<std::uint8_t>(y);
     const std::uint8_t* q = fg.ptr<std::uint8_t>(y);
     for (int x = 0; x < raw.cols; x += 4) {
@@ -57,8 +62,7 @@ cv::Mat SpeedEstimator::Impl::compensate_exposure(const cv::Mat& raw, const Visi
       }
     }
   }
-  const std::uint64_t total =
-      static_cast<std::uint64_t>((raw.rows + 3) / 4) * static_cast<std::uint64_t>((raw.cols + 3) / 4);
+  const std::uint64_t total = rows * static_cast<std::uint64_t>((raw.cols + 3) / 4);
   double gain = exposure_gain;  // hardly any background visible (a vehicle fills the ROI): keep the last gain
   if (n >= total / 10) {
     const double now = static_cast<double>(sum) / static_cast<double>(n);
@@ -138,6 +142,21 @@ bool SpeedEstimator::Impl::detect(Track& t, std::size_t track_index, const cv::M
     (void)t.pts.push_back(PointF{c.x + static_cast<float>(t.x0), c.y + static_cast<float>(t.y0)});
   }
   t.frames_since_detect = 0;
+  return true;
+}
+
+/// Metres along the motion of an image displacement (du_px, dv_px) at ROI pixel (x, y).
+bool SpeedEstimator::Impl::metres_of(float x, float y, float du_px, float dv_px, double* metres,
+                                     double* along_px) const {
+  double ju = 0.0, jv = 0.0;
+  if (!motion_jacobian(cfg.camera, static_cast<double>(x) + cfg.roi.x, static_cast<double>(y) + cfg.roi.y, &ju, &jv)) {
+    return false;
+  }
+  const double jj = ju * ju + jv * jv;
+  if (!(jj > 1e-12)) return false;
+  const double dot = ju * du_px + jv * dv_px;
+  *metres = dot / jj;               // least-squares ds with J ds = d
+  *along_px = dot / std::sqrt(jj);  // displacement along the motion's image direction
   return true;
 }
 
