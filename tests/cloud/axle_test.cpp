@@ -140,7 +140,8 @@ TEST(AxleSectionRecord, SillEdgeMixedPixelIsNotTheWallsLowestPoint) {
 /// Drives one object made of `parts` (length_m long) through the plane at v_mps, the front end
 /// at its defaults and a constant speed source; on_vehicle(v) for every vehicle it puts out.
 template <class F>
-void pass(const std::vector<test::Box>& parts, double v_mps, double length_m, F on_vehicle) {
+void pass(const std::vector<test::Box>& parts, double v_mps, double length_m, F on_vehicle,
+          const FrontEndConfig& cfg = FrontEndConfig{}) {
   const double te = 1.0;
   test::SceneConfig sc;
   sc.noise_sigma_m = 0.01;
@@ -149,7 +150,7 @@ void pass(const std::vector<test::Box>& parts, double v_mps, double length_m, F 
   const double t_end = te + (length_m + 2.0) / v_mps + 1.0;
   const test::ScanStream st =
       test::make_stream(scene, kPhase, kPeriod, static_cast<std::size_t>(std::ceil((t_end - kPhase) / kPeriod)));
-  VehicleFrontEnd fe(FrontEndConfig{});
+  VehicleFrontEnd fe(cfg);
   speed::ConstantSpeedSource src(static_cast<float>(v_mps));
   Vehicle v(fe.config().capacity);
   for (std::size_t k = 0; k < st.scans.size(); ++k) {
@@ -289,10 +290,8 @@ struct TowWant {
   int trailer_axles = 0, axles = 0;
 };
 
-/// Trailer and tailgating passes at 0.3-1.5 m gaps and 5-60 km/h. skip(kmh, gap): the trailer
-/// case is a named known miss (tailgating is checked anyway).
-template <class Skip>
-void tow_cases(const TowWant& w, Skip skip) {
+/// Trailer and tailgating passes at 0.3-1.5 m gaps and 5-60 km/h.
+void tow_cases(const TowWant& w) {
   for (double kmh : {5.0, 20.0, 40.0, 60.0}) {
     for (double gap : {0.3, 0.8, 1.5}) {
       const TowResult t = tow(kmh / 3.6, gap, true, w.truck);
@@ -309,10 +308,6 @@ void tow_cases(const TowWant& w, Skip skip) {
         EXPECT_EQ(g.vehicles, 2u) << kmh << " " << gap;
       }
       EXPECT_EQ(t.vehicles, 1u) << kmh << " " << gap;
-      if (skip(kmh, gap)) {  // a known miss (docs/results.md): said, not checked
-        std::printf("  %2.0f km/h gap %.1f m: KNOWN MISS, the trailer's flag and axles are not checked\n", kmh, gap);
-        continue;
-      }
       EXPECT_EQ(t.with_trailer, 1u) << kmh << " " << gap;
       if (t.with_trailer == 1) {
         EXPECT_NEAR(t.trailer_length_m, w.trailer_length_m, 0.6) << kmh << " " << gap;
@@ -325,20 +320,18 @@ void tow_cases(const TowWant& w, Skip skip) {
 }
 
 TEST(Trailer, OneEventWithItsTrailerTailgatersNeverJoined) {
-  tow_cases({false, 2.5f, 4.2f, 1, 3}, [](double, double) { return false; });
+  tow_cases({false, 2.5f, 4.2f, 1, 3});
 }
 
 // A rigid truck with a drawbar trailer and two tailgating trucks. Before the semitrailer search
 // required chassis rows behind the cab, a high floor right behind it (this truck's body, 0.9 m
 // up) was taken for a semitrailer: at 5 km/h / 1.5 m the unrecognised drawbar combination, and at
 // 60 km/h / 0.3 m the two tailgaters (one segment: the segmenter's limit) got a trailer flag.
-TEST(Trailer, TruckWithDrawbarTrailerTailgatersNeverJoined) {
-  // Known misses (docs/results.md): at 5 km/h the 1.5 m drawbar gap is not read as a bar (no
-  // trailer flag; the event is truck + trailer, 14.5 m), and at 40 km/h with 1.5 m one phantom
-  // trailer axle (5 instead of 4). Every other case is checked.
-  tow_cases({true, 6.0f, 7.0f, 2, 4},
-            [](double kmh, double gap) { return gap > 1.0 && (kmh < 10.0 || (kmh > 30.0 && kmh < 50.0)); });
-}
+// The two cases once skipped as known misses are checked since session 7: at 5 km/h with 1.5 m a
+// stray return beside the drawbar ended the bar run (no trailer flag; AxleCauses /
+// TrailerCauses in axle_causes_test.cpp), and at 40 km/h with 1.5 m one record under the trailer's
+// rear wheel split it into two axles.
+TEST(Trailer, TruckWithDrawbarTrailerTailgatersNeverJoined) { tow_cases({true, 6.0f, 7.0f, 2, 4}); }
 
 }  // namespace
 }  // namespace avc::cloud
@@ -362,8 +355,9 @@ struct SemiResult {
 /// A tractor (cab 0-2.2 m, 0.55-3.2 m up; chassis rails 0.85-1.1 m up to 6.4 m) with a 13 m
 /// semitrailer from `s0` (floor 1.25 m, top 3.9 m) and near-side wheels at 1.4 and 5.0 m
 /// (tractor) and 13.3, 14.6 m (semitrailer); or (semi = false) a rigid truck: the same cab and a
-/// 6.5 m box from 2.5 m, floor 1.1 m, wheels at 1.4 and 6.6 m.
-SemiResult drive_semi(double v_mps, bool semi, double s0 = 3.1) {
+/// box from 2.5 m to rigid_end_m, floor 1.1 m, wheels at 1.4 m and 2.4 m before its end.
+SemiResult drive_semi(double v_mps, bool semi, double s0 = 3.1, double rigid_end_m = 9.0,
+                      const FrontEndConfig& cfg = FrontEndConfig{}) {
   const double y0 = 1.9;
   std::vector<test::Box> parts = {{-2.2, 0.0, y0, y0 + 2.4, 0.55, 3.2},  // cab, two chassis rails
                                   {-6.4, -2.2, y0 + 0.7, y0 + 0.78, 0.85, 1.1},
@@ -375,9 +369,9 @@ SemiResult drive_semi(double v_mps, bool semi, double s0 = 3.1) {
     wheels = {1.4, 5.0, 13.3, 14.6};
     L = s0 + 13.0;
   } else {
-    parts.push_back({-9.0, -2.5, y0 - 0.05, y0 + 2.45, 1.1, 3.6});
-    wheels = {1.4, 6.6};
-    L = 9.0;
+    parts.push_back({-rigid_end_m, -2.5, y0 - 0.05, y0 + 2.45, 1.1, 3.6});
+    wheels = {1.4, rigid_end_m - 2.4};
+    L = rigid_end_m;
   }
   for (double a : wheels) parts.push_back({-a - 0.3, -a + 0.3, y0 + 0.02, y0 + 0.3, 0.0, 0.65});
   SemiResult r;
@@ -389,7 +383,7 @@ SemiResult drive_semi(double v_mps, bool semi, double s0 = 3.1) {
     r.trailer_axles = v.trailer.axles;
     r.axles = v.axles.axles;
     r.length_m = v.measurements.length_m;
-  });
+  }, cfg);
   return r;
 }
 
@@ -410,13 +404,22 @@ TEST(Trailer, TractorSemitrailerIsOneEventWithItsTrailer) {
   }
 }
 
+// A 6.5 m box and, since session 7, a 9.0 m one (an 11.5 m rigid truck: two dump / box trucks
+// of 10.3-10.6 m on seed 9451, 8.2-9.0 m of body behind a visible chassis gap, and two on the
+// held-out 9421-9424 were flagged with semi_min_trailer_m = 8 m; now 10 m, the simulator's
+// semitrailers measure 11.8-13.4 m).
 TEST(Trailer, RigidTruckBoxIsNoSemitrailer) {
   for (double kmh : {5.0, 30.0, 60.0}) {
-    const SemiResult r = drive_semi(kmh / 3.6, false);
-    ASSERT_EQ(r.vehicles, 1u) << kmh;
-    EXPECT_FALSE(r.trailer) << kmh;
-    EXPECT_EQ(r.axles, 2) << kmh;
+    for (double end_m : {9.0, 11.5}) {
+      const SemiResult r = drive_semi(kmh / 3.6, false, 3.1, end_m);
+      ASSERT_EQ(r.vehicles, 1u) << kmh << " " << end_m;
+      EXPECT_FALSE(r.trailer) << kmh << " " << end_m;
+      EXPECT_EQ(r.axles, 2) << kmh << " " << end_m;
+    }
   }
+  FrontEndConfig before;  // the old length: the long box is a "semitrailer"
+  before.trailer.semi_min_trailer_m = 8.f;
+  EXPECT_TRUE(drive_semi(30.0 / 3.6, false, 3.1, 11.5, before).semitrailer);
 }
 
 }  // namespace

@@ -8,7 +8,7 @@ avc_add_test(cloud_front_end_test SOURCES cloud/front_end_test.cpp DEPS avc::clo
 avc_add_test(cloud_pass_answer_test SOURCES cloud/pass_answer_test.cpp DEPS avc::cloud LABELS cloud)
 avc_add_test(cloud_static_scene_test SOURCES cloud/static_scene_test.cpp DEPS avc::cloud LABELS cloud)
 avc_add_test(cloud_far_side_test SOURCES cloud/far_side_test.cpp DEPS avc::cloud LABELS cloud camera)
-avc_add_test(cloud_axle_test SOURCES cloud/axle_test.cpp DEPS avc::cloud LABELS cloud)
+avc_add_test(cloud_axle_test SOURCES cloud/axle_test.cpp cloud/axle_causes_test.cpp DEPS avc::cloud LABELS cloud)
 avc_add_test(cloud_weather_repair_test SOURCES cloud/weather_repair_test.cpp DEPS avc::cloud LABELS cloud)
 # Buffers reserved for the worst case are resident only once written (docs/avcd.md "Memory budget").
 avc_add_test(cloud_memory_test SOURCES cloud/memory_test.cpp DEPS avc::cloud avc::features LABELS cloud)

@@ -19,6 +19,9 @@ namespace {
 /// within confirm_max_dy_m across and 0.25 m up of it: a surface facing the scanner (a tyre's
 /// face), not a mixed pixel between a sill's edge and the road behind it (which lies ~0.1 m
 /// beyond the sill's return in y: issue 12 §1, the phantom axles between low cars' wheels).
+/// Or the face continues below it into the road band: a return lower down, at least
+/// foot_min_height_m up, within foot_max_dy_m across and steeper than 5:1 (a tyre whose other
+/// neighbour is a part nearer the scanner, a motorcycle's exhaust over its rear tyre).
 bool confirmed(const AxleConfig& cfg, std::span<const PointXYZ> points, std::span<const GridIndex> grid,
                std::size_t begin, std::size_t end, std::size_t i, std::size_t turns, const RoadPlane& road) {
   const int b = grid[i].beam;
@@ -27,7 +30,9 @@ bool confirmed(const AxleConfig& cfg, std::span<const PointXYZ> points, std::spa
     const int d = static_cast<int>(grid[j].beam) - b;
     if (d != static_cast<int>(turns) && d != -static_cast<int>(turns)) continue;
     const float hj = road.height(points[j]);
-    if (hj > cfg.road_band_m && std::fabs(points[j].y - points[i].y) < cfg.confirm_max_dy_m && hj - h < 0.25f) return true;
+    const float dy = std::fabs(points[j].y - points[i].y);
+    if (hj > cfg.road_band_m && dy < cfg.confirm_max_dy_m && hj - h < 0.25f) return true;
+    if (hj >= cfg.foot_min_height_m && hj < h && dy <= cfg.foot_max_dy_m && 5.f * dy <= h - hj) return true;
   }
   return false;
 }
@@ -130,6 +135,12 @@ void add_axle(float d, float min_spacing, std::array<float, kMaxAxles>& pos, std
   if (*n < 255) ++*n;
 }
 
+/// A record on a wheel's face that a beam passed under just above the road (noise at the tyre's
+/// foot): low enough for a contact, the beam under it at most bridge_max_gap_m up.
+bool tyre_like(const AxleConfig& cfg, const AxleSection& s) {
+  return s.low_m <= cfg.contact_max_height_m && s.gap_m <= cfg.bridge_max_gap_m;
+}
+
 }  // namespace
 
 void AxleDetector::find_axles(const AxleConfig& cfg, float front_x_m, AxleMeasurements* out) {
@@ -167,11 +178,18 @@ void AxleDetector::find_axles(const AxleConfig& cfg, float front_x_m, AxleMeasur
       if (contact_[j]) {
         x1 = s[j].x_m;
         ++j;
+      } else if (tyre_like(cfg, s[j]) && j + 1 < n && contact_[j + 1] && x1 - s[j + 1].x_m < cfg.bridge_max_m) {
+        x1 = s[j + 1].x_m;  // one record a beam passed under just above the road, inside a wheel
+        j += 2;
       } else {
         ++j;  // a short interruption: look further
       }
     }
-    add_axle(front_x_m - 0.5f * (x0 + x1), cfg.min_spacing_m, out->positions_m, &out->axles, &out->truncated);
+    // A wheel's centre is at least its radius behind the front: a run that ends within
+    // min_from_front_m of the front is a low bumper or step (issue 12 §1: phantom axles at 0.0 m on
+    // jeeps, hatchbacks, tractors).
+    if (front_x_m - x1 >= cfg.min_from_front_m)
+      add_axle(front_x_m - 0.5f * (x0 + x1), cfg.min_spacing_m, out->positions_m, &out->axles, &out->truncated);
     i = j;
   }
   // Raised axles: a short run of sections that beams pass under, whose lowest return dips at

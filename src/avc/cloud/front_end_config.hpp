@@ -117,9 +117,14 @@ struct AxleConfig {
   float under_margin_m = 0.015f;       ///< a return this far beyond the wall's lowest point passed under it (m)
   float confirm_max_dy_m = 0.05f;      ///< the wall's lowest return needs a beam neighbour this close
                                        ///< across (m): 0.1 took sill-edge mixed pixels for tyres
+  float foot_max_dy_m = 0.02f;         ///< ... or a lower return (the face's foot) this close across (m) ...
+  float foot_min_height_m = 0.01f;     ///< ... at least this high (m); foot_max_dy_m 0: off
   float contact_max_height_m = 0.19f;  ///< lowest wall return of a wheel on the road: at most this (m)
   float combine_m = 0.07f;             ///< cross-sections this close along the lane are judged together (m)
   float merge_gap_m = 0.2f;            ///< wheel runs closer than this are one axle (m)
+  float bridge_max_gap_m = 0.06f;      ///< one record inside a run whose beam under passed at most this
+  float bridge_max_m = 0.45f;          ///< high (m) and whose neighbours are this close keeps the run (m)
+  float min_from_front_m = 0.15f;      ///< a grounded run ending closer to the front is a bumper (m)
   float min_spacing_m = 0.5f;          ///< axles closer than this are one axle (twin/duplicate runs) (m)
   float raised_min_dip_m = 0.10f;      ///< a raised tyre's lowest point is this far below the underside
                                        ///< either side of it (m)
@@ -136,6 +141,7 @@ struct TrailerConfig {
   float bar_max_height_m = 1.1f;
   float bar_max_width_m = 0.35f;       ///< ... within this lateral extent (m)
   std::uint16_t min_body_points = 12;  ///< scans with at least this many points are body
+  std::uint16_t max_stray_rows = 2;    ///< sparse rows that are no bar, in a row, inside a bar run
   float min_gap_m = 0.15f;             ///< gap length along the lane (m)
   float max_gap_m = 2.5f;
   float min_front_m = 2.0f;    ///< the towing vehicle is at least this long (m)
@@ -147,7 +153,7 @@ struct TrailerConfig {
   float semi_gap_max_height_m = 1.5f;  ///< rows between cab and semitrailer (chassis, fifth wheel) stay below (m)
   float semi_rise_m = 0.2f;            ///< the semitrailer's front rises this far above them (m)
   float semi_floor_min_m = 0.9f;       ///< a cab row reaches lower than this (higher: a body riding high) (m)
-  float semi_min_trailer_m = 8.0f;     ///< the semitrailer is at least this long (a rigid truck's box is shorter) (m)
+  float semi_min_trailer_m = 10.0f;    ///< the semitrailer is at least this long (a rigid truck's box is shorter) (m)
 };
 
 /// Start-up sizes. Exceeding any is counted and flagged, never written past. The defaults are

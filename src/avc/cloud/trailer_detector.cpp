@@ -134,7 +134,10 @@ TrailerFound find_trailer(const TrailerConfig& cfg, std::span<const PointXYZ> po
     if (!seen_body || front - body_lo < cfg.min_front_m) continue;
     // A bar run: its rows until the next body row.
     const std::size_t gap_begin = r.begin;
-    std::size_t j = i, kj = k, bars = 1;
+    // A sparse row that is no bar (the bar and a stray return beside it, the trailer's front
+    // edge: up to max_stray_rows in a row) does not end the run; there are no more of them than bar
+    // rows (one mirror turn may see a stray return beside the bar in every scan).
+    std::size_t j = i, kj = k, bars = 1, strays = 0, in_a_row = 0;
     Row next{};
     bool closed = false;
     while (j < points.size()) {
@@ -148,12 +151,17 @@ TrailerFound find_trailer(const TrailerConfig& cfg, std::span<const PointXYZ> po
         closed = true;
         break;
       }
-      if (!next.bar) break;
+      if (!next.bar) {
+        ++strays;
+        if (++in_a_row > cfg.max_stray_rows) break;
+        continue;
+      }
+      in_a_row = 0;
       ++bars;
     }
     if (!closed) continue;
     const float gap_m = body_lo - next.x_hi;
-    if (gap_m >= cfg.min_gap_m && gap_m <= cfg.max_gap_m && next.x_hi - rear >= cfg.min_trailer_m && bars >= 1) {
+    if (gap_m >= cfg.min_gap_m && gap_m <= cfg.max_gap_m && next.x_hi - rear >= cfg.min_trailer_m && bars >= strays) {
       out.present = true;
       out.towing_points = gap_begin;
       out.gap_front_m = front - body_lo;
