@@ -128,9 +128,11 @@ struct Rows {
     for (int i = 0; i < 20; ++i) point(x, 1.9f + 0.05f * static_cast<float>(i % 10), 0.5f + 0.1f * static_cast<float>(i / 2));
     ++scan;
   }
-  void bar(float x, bool stray) {  // two returns on the bar (0.5 m up), and a stray one 0.6 m across
-    point(x, 2.9f, 0.48f);
-    point(x, 2.92f, 0.5f);
+  void bar(float x, bool stray, bool upright = false) {  // two returns on the bar (0.5 m up) or
+    point(x, 2.9f, 0.48f);                                // seven on a narrow upright part, and a
+    point(x, 2.92f, 0.5f);                                // stray one 0.6 m across
+    if (upright)
+      for (int i = 0; i < 5; ++i) point(x, 2.91f, 0.6f + 0.1f * static_cast<float>(i));
     if (stray) point(x, 3.5f, 0.3f);
     ++scan;
   }
@@ -138,12 +140,12 @@ struct Rows {
 
 /// A 4.2 m car, a 1.0 m bar gap (10 rows) whose odd rows are bar + a stray return when
 /// `alternate` (every row when all_stray), then a 2.5 m trailer; rows every 0.1 m.
-Rows towing(bool alternate, bool all_stray = false) {
+Rows towing(bool alternate, bool all_stray = false, bool upright = false) {
   Rows r;
   int row = 0;
   const auto x = [&] { return -0.1f * static_cast<float>(row++); };
   for (int i = 0; i < 42; ++i) r.body(x());
-  for (int k = 0; k < 10; ++k) r.bar(x(), all_stray || (alternate && k % 2 == 1));
+  for (int k = 0; k < 10; ++k) r.bar(x(), all_stray || (alternate && k % 2 == 1), upright);
   for (int i = 0; i < 25; ++i) r.body(x());
   return r;
 }
@@ -171,6 +173,22 @@ TEST(TrailerCauses, StrayReturnBesideTheBarDoesNotHideTheTrailer) {
   // Only stray rows (no bar row: a wide sparse object between two vehicles) join nothing.
   const Rows s = towing(false, true);
   EXPECT_FALSE(find_trailer(cfg, s.p, s.g, road, 1).present);
+}
+
+// Held-out seed 9441 at the mean speed (found after the freeze of the figures in
+// docs/results.md): an off-road jeep's rows over 1 m were a narrow upright part, 5-8 returns
+// each, with stray rows between; with the stray rows allowed it became a 2.1 m "car" towing a
+// 2.3 m "trailer", its cloud cut (a clean vehicle's cloud changed). A tow bar is 2-3 returns
+// high: with stray rows in the run, most bar rows must be thin (trailer.thin_bar_points = 4).
+TEST(TrailerCauses, NarrowUprightPartWithStrayRowsIsNoTowBar) {
+  const RoadPlane road{};
+  const Rows r = towing(true, false, true);
+  EXPECT_FALSE(find_trailer(TrailerConfig{}, r.p, r.g, road, 1).present);
+  TrailerConfig before;
+  before.thin_bar_points = 8;  // every bar row thin enough: the cut
+  EXPECT_TRUE(find_trailer(before, r.p, r.g, road, 1).present);
+  const Rows clean = towing(false, false, true);  // without stray rows the rule is as it was (a limit)
+  EXPECT_TRUE(find_trailer(TrailerConfig{}, clean.p, clean.g, road, 1).present);
 }
 
 }  // namespace

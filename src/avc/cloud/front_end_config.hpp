@@ -142,6 +142,7 @@ struct TrailerConfig {
   float bar_max_width_m = 0.35f;       ///< ... within this lateral extent (m)
   std::uint16_t min_body_points = 12;  ///< scans with at least this many points are body
   std::uint16_t max_stray_rows = 2;    ///< sparse rows that are no bar, in a row, inside a bar run
+  std::uint16_t thin_bar_points = 4;   ///< ... allowed when most bar rows have at most this many points
   float min_gap_m = 0.15f;             ///< gap length along the lane (m)
   float max_gap_m = 2.5f;
   float min_front_m = 2.0f;    ///< the towing vehicle is at least this long (m)

@@ -16,6 +16,7 @@ struct Row {
   bool body = false;  ///< enough returns to be the vehicle or the trailer
   float bot_m = 0.f;  ///< lowest and highest return above the road (m)
   float top_m = 0.f;
+  std::size_t points = 0;  ///< returns in this turn
 };
 
 /// The points of mirror turn `turn` of the scan starting at `begin` (turns interleave by beam).
@@ -45,6 +46,7 @@ Row read_row(const TrailerConfig& cfg, std::span<const PointXYZ> p, std::span<co
     y_lo = std::min(y_lo, q.y);
     y_hi = std::max(y_hi, q.y);
   }
+  r.points = n;
   r.bar = n <= cfg.max_bar_points && on_bar > 0 && low && y_hi - y_lo <= cfg.bar_max_width_m;
   r.body = static_cast<float>(n) >= cfg.min_body_points;
   return r;
@@ -136,8 +138,11 @@ TrailerFound find_trailer(const TrailerConfig& cfg, std::span<const PointXYZ> po
     const std::size_t gap_begin = r.begin;
     // A sparse row that is no bar (the bar and a stray return beside it, the trailer's front
     // edge: up to max_stray_rows in a row) does not end the run; there are no more of them than bar
-    // rows (one mirror turn may see a stray return beside the bar in every scan).
+    // rows (one mirror turn may see a stray return beside the bar in every scan), and then most bar
+    // rows are thin (at most thin_bar_points: a bar is 2-3 returns high; a narrow upright part of
+    // a vehicle, 5-8 returns in every row, with stray rows between, is no tow bar).
     std::size_t j = i, kj = k, bars = 1, strays = 0, in_a_row = 0;
+    std::size_t thin = r.points <= cfg.thin_bar_points ? 1 : 0;
     Row next{};
     bool closed = false;
     while (j < points.size()) {
@@ -158,10 +163,12 @@ TrailerFound find_trailer(const TrailerConfig& cfg, std::span<const PointXYZ> po
       }
       in_a_row = 0;
       ++bars;
+      thin += next.points <= cfg.thin_bar_points ? 1 : 0;
     }
     if (!closed) continue;
     const float gap_m = body_lo - next.x_hi;
-    if (gap_m >= cfg.min_gap_m && gap_m <= cfg.max_gap_m && next.x_hi - rear >= cfg.min_trailer_m && bars >= strays) {
+    if (gap_m >= cfg.min_gap_m && gap_m <= cfg.max_gap_m && next.x_hi - rear >= cfg.min_trailer_m && bars >= strays &&
+        (strays == 0 || 2 * thin >= bars)) {
       out.present = true;
       out.towing_points = gap_begin;
       out.gap_front_m = front - body_lo;
