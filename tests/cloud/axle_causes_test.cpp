@@ -23,13 +23,13 @@ const PointXYZ kOrigin{0.f, 0.f, 2.75f};  // the scanner's optical centre (mount
 // wall's lowest point became the tyre at 0.305 m and the rear axle was lost (10 of the 14 wrong
 // counts on 9451-9455 were motorcycles seen with one axle).
 TEST(AxleCauses, RearTyreBelowAnExhaustIsConfirmedByItsFoot) {
-  const std::vector<PointXYZ> p = {
-      {0.f, 3.764f, -0.001f},  // the road beyond the bike
-      {0.f, 2.527f, 0.555f}, {0.f, 2.532f, 0.472f}, {0.f, 2.535f, 0.388f}, {0.f, 2.534f, 0.305f},  // tyre
-      {0.f, 2.392f, 0.363f},                                                                       // exhaust
-      {0.f, 2.534f, 0.129f},                                                                       // tyre
-      {0.f, 2.539f, 0.029f},  // the tyre's foot, in the road band
-      {0.f, 2.482f, -0.004f}, {0.f, 2.395f, -0.001f}};  // the road in front of it
+  const std::vector<PointXYZ> p = {{0.f, 3.764f, -0.001f},  // the road beyond the bike
+                                   {0.f, 2.527f, 0.555f},  {0.f, 2.532f, 0.472f},
+                                   {0.f, 2.535f, 0.388f},  {0.f, 2.534f, 0.305f},  // tyre
+                                   {0.f, 2.392f, 0.363f},                          // exhaust
+                                   {0.f, 2.534f, 0.129f},                          // tyre
+                                   {0.f, 2.539f, 0.029f},                          // the tyre's foot, in the road band
+                                   {0.f, 2.482f, -0.004f}, {0.f, 2.395f, -0.001f}};  // the road in front of it
   std::vector<GridIndex> g;
   for (std::uint16_t b = 0; b < p.size(); ++b) g.push_back({0, b});
   AxleDetector det(16);
@@ -125,12 +125,13 @@ struct Rows {
     g.push_back({scan, static_cast<std::uint16_t>(g.empty() || g.back().scan != scan ? 0 : g.back().beam + 1)});
   }
   void body(float x) {  // 20 returns over a box's side and top
-    for (int i = 0; i < 20; ++i) point(x, 1.9f + 0.05f * static_cast<float>(i % 10), 0.5f + 0.1f * static_cast<float>(i / 2));
+    for (int i = 0; i < 20; ++i)
+      point(x, 1.9f + 0.05f * static_cast<float>(i % 10), 0.5f + 0.1f * static_cast<float>(i / 2));
     ++scan;
   }
   void bar(float x, bool stray, bool upright = false) {  // two returns on the bar (0.5 m up) or
-    point(x, 2.9f, 0.48f);                                // seven on a narrow upright part, and a
-    point(x, 2.92f, 0.5f);                                // stray one 0.6 m across
+    point(x, 2.9f, 0.48f);                               // seven on a narrow upright part, and a
+    point(x, 2.92f, 0.5f);                               // stray one 0.6 m across
     if (upright)
       for (int i = 0; i < 5; ++i) point(x, 2.91f, 0.6f + 0.1f * static_cast<float>(i));
     if (stray) point(x, 3.5f, 0.3f);

@@ -319,9 +319,7 @@ void tow_cases(const TowWant& w) {
   }
 }
 
-TEST(Trailer, OneEventWithItsTrailerTailgatersNeverJoined) {
-  tow_cases({false, 2.5f, 4.2f, 1, 3});
-}
+TEST(Trailer, OneEventWithItsTrailerTailgatersNeverJoined) { tow_cases({false, 2.5f, 4.2f, 1, 3}); }
 
 // A rigid truck with a drawbar trailer and two tailgating trucks. Before the semitrailer search
 // required chassis rows behind the cab, a high floor right behind it (this truck's body, 0.9 m
@@ -375,15 +373,18 @@ SemiResult drive_semi(double v_mps, bool semi, double s0 = 3.1, double rigid_end
   }
   for (double a : wheels) parts.push_back({-a - 0.3, -a + 0.3, y0 + 0.02, y0 + 0.3, 0.0, 0.65});
   SemiResult r;
-  pass(parts, v_mps, L, [&](const Vehicle& v) {
-    ++r.vehicles;
-    r.trailer = v.trailer.present;
-    r.semitrailer = v.trailer.semitrailer;
-    r.trailer_length_m = v.trailer.length_m;
-    r.trailer_axles = v.trailer.axles;
-    r.axles = v.axles.axles;
-    r.length_m = v.measurements.length_m;
-  }, cfg);
+  pass(
+      parts, v_mps, L,
+      [&](const Vehicle& v) {
+        ++r.vehicles;
+        r.trailer = v.trailer.present;
+        r.semitrailer = v.trailer.semitrailer;
+        r.trailer_length_m = v.trailer.length_m;
+        r.trailer_axles = v.trailer.axles;
+        r.axles = v.axles.axles;
+        r.length_m = v.measurements.length_m;
+      },
+      cfg);
   return r;
 }
 
