@@ -93,6 +93,15 @@ TEST(Determinism, WideVarietyGeometryMatchesGolden) {
   EXPECT_NE(h, geometry_hash(Variety::Default));
 }
 
+// The broad variety (docs/simulator.md, "Broad variety"): deterministic, and other shapes than
+// the wide variety it extends (its own third stream; the wide golden above is unchanged).
+TEST(Determinism, BroadVarietyIsDeterministicAndNotTheWideVariety) {
+  const std::uint64_t h = geometry_hash(Variety::Broad);
+  EXPECT_EQ(h, geometry_hash(Variety::Broad));
+  EXPECT_NE(h, geometry_hash(Variety::Wide));
+  EXPECT_NE(h, geometry_hash(Variety::Default));
+}
+
 TEST(Determinism, SerialBytesMatchGolden) {
   SessionConfig cfg = config();
   SessionPlan plan = plan_session(cfg);

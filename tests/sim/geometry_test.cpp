@@ -259,7 +259,7 @@ TEST_P(ClassDims, InsideDocumentedRangesAndVaried) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AllClasses, ClassDims,
-                         ::testing::Combine(::testing::Range(0, 9), ::testing::Values(Variety::Default, Variety::Wide)),
+                         ::testing::Combine(::testing::Range(0, 9), ::testing::Values(Variety::Default, Variety::Wide, Variety::Broad)),
                          [](const ::testing::TestParamInfo<std::tuple<int, Variety>>& i) {
                            return std::string(kClassNames[std::get<0>(i.param)]) + "_" +
                                   variety_name(std::get<1>(i.param));

@@ -10,6 +10,7 @@ if(NOT TARGET avc_simcore)
     ${_sim_dir}/body.cpp
     ${_sim_dir}/vehicle_factory.cpp
     ${_sim_dir}/vehicle_parts.cpp
+    ${_sim_dir}/broad_variety.cpp
     ${_sim_dir}/vehicles_cars.cpp
     ${_sim_dir}/vehicles_vans_pickups.cpp
     ${_sim_dir}/vehicles_trucks_buses.cpp

@@ -34,7 +34,7 @@ const char* kCommonHelp =
     "  --chunk-bytes N       device->host bytes per recorded chunk (default 128)\n"
     "  --exposure-ms T       camera exposure (default 4)\n"
     "  --no-noise --no-dropouts --no-mixed-pixels   switch sensor effects off (tests)\n"
-    "  --variety V           default | wide: vehicle shape variety; wide also draws the\n"
+    "  --variety V           default | wide | broad: vehicle shape variety; wide and broad draw the\n"
     "                        installation (mount height, survey error, noise, dropouts, lane\n"
     "                        position) per dataset pass / per session (docs/simulator.md)\n"
     "  --quiet               no progress on stderr\n";
@@ -120,7 +120,7 @@ int common_option(Args& a, SessionConfig* cfg, bool* angle_given) {
     const char* v = a.value(o);
     if (!v) return -1;
     if (!parse_variety(v, &cfg->variety)) {
-      e = std::string("--variety: '") + v + "' is not default or wide";
+      e = std::string("--variety: '") + v + "' is not default, wide or broad";
       return -1;
     }
   } else if (!std::strcmp(o, "--seed")) {
@@ -360,9 +360,9 @@ int session_main(int argc, char** argv) {
     return 2;
   }
   Progress prog(cfg.quiet);
-  if (cfg.variety == Variety::Wide) {
+  if (cfg.variety != Variety::Default) {
     Rng ir(derive_seed(cfg.seed, 12));
-    draw_installation(&cfg, ir);
+    cfg.variety == Variety::Broad ? draw_broad_installation(&cfg, ir) : draw_installation(&cfg, ir);
   }
   SessionPlan plan = plan_session(cfg);
   if (!cfg.quiet) {
@@ -472,9 +472,9 @@ int dataset_main(int argc, char** argv) {
     Rng lr(derive_seed(cfg.seed, 11));
     cfg.lead_in_s = lr.uniform(1.5, 3.0);
     cfg.tail_s = lr.uniform(0.5, 1.5);
-    if (cfg.variety == Variety::Wide) {
+    if (cfg.variety != Variety::Default) {
       Rng ir(derive_seed(cfg.seed, 12));
-      draw_installation(&cfg, ir);
+      cfg.variety == Variety::Broad ? draw_broad_installation(&cfg, ir) : draw_installation(&cfg, ir);
     }
     SessionPlan plan = plan_pass(cfg, classes[id], static_cast<int>(id));
     char name[32];

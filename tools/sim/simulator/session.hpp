@@ -109,6 +109,10 @@ SessionPlan plan_pass(const SessionConfig& cfg, int cls, int id);
 /// height and lateral position, a calibration error (height, roll, pitch, yaw), range noise,
 /// extra dropouts and a wider lateral spread of the vehicle in the lane.
 void draw_installation(SessionConfig* cfg, Rng& r);
+/// Broad variety's installation draw (broad_variety.cpp): the wide one, then scanner height
+/// nominal +- 0.3 m, roll, pitch and yaw N(0, 0.6 deg) within +- 2 deg, noise sigma 3.5-10 mm,
+/// extra dropouts 0-10 %.
+void draw_broad_installation(SessionConfig* cfg, Rng& r);
 /// The scanner as simulated: cfg.scanner with cfg.mount_error applied.
 ScannerConfig true_scanner(const SessionConfig& cfg);
 

@@ -132,13 +132,17 @@ const char* subtype_name(Subtype s) {
   return kNames[static_cast<std::size_t>(s)];
 }
 
-const char* variety_name(Variety v) { return v == Variety::Wide ? "wide" : "default"; }
+const char* variety_name(Variety v) {
+  return v == Variety::Broad ? "broad" : v == Variety::Wide ? "wide" : "default";
+}
 
 bool parse_variety(const char* s, Variety* out) {
   if (!std::strcmp(s, "default"))
     *out = Variety::Default;
   else if (!std::strcmp(s, "wide"))
     *out = Variety::Wide;
+  else if (!std::strcmp(s, "broad"))
+    *out = Variety::Broad;
   else
     return false;
   return true;
@@ -154,7 +158,9 @@ Vehicle make_vehicle(int cls, Rng& rng, int* attempts, Variety variety) {
     Rng r(seed);
     // The wide variety draws from its own stream: the default stream stays as it was.
     Wide wide_ctx{Rng(derive_seed(seed, 0x5A1DE))};
-    Wide* wide = variety == Variety::Wide ? &wide_ctx : nullptr;
+    Rng broad_rng(derive_seed(seed, 0xB20AD));  // the broad variety's own third stream
+    if (variety == Variety::Broad) wide_ctx.broad = &broad_rng;
+    Wide* wide = variety != Variety::Default ? &wide_ctx : nullptr;
     switch (static_cast<VehicleClass>(cls)) {
       case VehicleClass::Bike: v = make_bike(r, wide); break;
       case VehicleClass::Bus: v = make_bus(r, wide); break;

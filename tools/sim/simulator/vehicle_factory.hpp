@@ -84,8 +84,10 @@ struct Vehicle {
 /// Shape variety (docs/simulator.md, "Shape variety"). Default: the subtypes and distributions
 /// the simulator always had (same bytes for the same seed). Wide: more subtypes per class,
 /// continuous body-shape parameters per subtype, roof equipment, glass reflectance.
-enum class Variety { Default, Wide };
-/// "default" / "wide"; nullptr for an unknown name.
+/// Broad: the wide variety plus further body-shape parameters for hatchbacks, SUVs, vans, trucks
+/// and buses and a wider installation draw (docs/simulator.md, "Broad variety").
+enum class Variety { Default, Wide, Broad };
+/// "default" / "wide" / "broad"; nullptr for an unknown name.
 const char* variety_name(Variety v);
 
 /// Sets the vehicle's subtype and its label.

@@ -20,6 +20,9 @@ struct Wide {
   Rng rng;
   double u(double a, double b) { return rng.uniform(a, b); }
   bool chance(double p) { return rng.chance(p); }
+  /// Variety::Broad: the wide variety plus these further body-shape draws (broad_variety.cpp),
+  /// from a third stream so that the wide stream is untouched. nullptr for the wide variety.
+  Rng* broad = nullptr;
 };
 
 /// A truncated normal (mean, sd, lo, hi).
@@ -105,6 +108,15 @@ void vary_car(CarGeom* g, Wide& w);
 /// Wide variety's accessories on a car-like roof: bars, a roof box or a ladder rack.
 void add_roof_equipment(Body& b, Wide& w, double u0, double u1, double hw, double roof_h, double max_h,
                         bool commercial);
+
+/// Broad variety (wide->broad set; broad_variety.cpp, ranges in docs/simulator.md, "Broad
+/// variety"): further body-shape draws on a hatchback's, SUV's or van's car-like geometry, drawn
+/// after vary_car; no-op for other classes and for the wide variety.
+void broaden_car(int cls, CarGeom* g, Wide* wide);
+/// Broad variety on a rigid truck: cab height, cab-to-body gap and body height against the cab.
+void broaden_truck(Wide* wide, double* cab_h, double* body_gap, double* Hb);
+/// Broad variety on a full-size bus: beltline, front overhang and clearance.
+void broaden_bus(Wide* wide, bool mini, double* belt, double* fo, double* cl);
 
 // Family builders (wide = nullptr: the default variety).
 Vehicle make_hatchback(Rng& r, Wide* wide);

@@ -110,6 +110,7 @@ Vehicle make_hatchback(Rng& r, Wide* wide) {
     g.ws_len -= 0.5 * excess;
   }
   if (wide) vary_car(&g, *wide);
+  broaden_car(static_cast<int>(VehicleClass::Hatchback), &g, wide);
   build_car(v.body, g, r);
   {
     const double reach = r.uniform(0.15, 0.21);
@@ -334,6 +335,7 @@ Vehicle make_suv(Rng& r, Wide* wide) {
     g.taper_f = wide->u(0.85, 0.95);
     g.ws_len *= 0.75;
   }
+  broaden_car(static_cast<int>(VehicleClass::Suv), &g, wide);
   std::size_t si = build_car(v.body, g, r);
   (void)si;
   {

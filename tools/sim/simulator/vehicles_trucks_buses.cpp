@@ -304,6 +304,8 @@ Vehicle make_truck(Rng& r, Wide* wide) {
   }
   const bool conventional = r.chance(size == 2 ? 0.1 : 0.15) || (wide && wide->chance(0.12));
   if (wide) R *= wide->u(0.95, 1.05);
+  double body_gap = 0.0;  // broad variety: further from the cab (broad_variety.cpp)
+  broaden_truck(wide, &cab_h, &body_gap, &Hb);
   const double hood_len = conventional ? r.uniform(1.4, 1.9) : 0.0;
   const double cab_len = conventional ? hood_len + r.uniform(1.2, 1.6) : r.uniform(1.5, 2.2);
   const double fo = conventional ? r.uniform(0.9, 1.15) : r.uniform(0.95, 1.45);
@@ -343,7 +345,7 @@ Vehicle make_truck(Rng& r, Wide* wide) {
   }
   // Rear underrun bar.
   b.parts.push_back(box(L - 0.18, L - 0.08, -0.5 * W + 0.15, 0.5 * W - 0.15, cl + 0.22, cl + 0.35, Material::Metal));
-  const double body0 = cab_len + r.uniform(0.05, 0.3);
+  const double body0 = cab_len + r.uniform(0.05, 0.3) + body_gap;
   const double hw = 0.5 * W;
   add_truck_body(body, TruckFrame{body0, L, hw, floor_h, rail_top, cab_h, cab_len}, r, wide, v, &Hb);
   if (wide && conventional) set_subtype(&v, Subtype::BonnetedTruck);
@@ -405,6 +407,8 @@ Vehicle make_bus(Rng& r, Wide* wide) {
   ShellShape& s = p.shell;
   double belt = mini ? r.uniform(1.05, 1.3) : r.uniform(1.15, 1.45);
   if (wide && !mini) belt = big == BusKind::Coach ? wide->u(1.55, 1.95) : wide->u(0.9, 1.15);
+  broaden_bus(wide, mini, &belt, &fo, &cl);
+  if (fo + wb > L - 1.2) wb = L - 1.2 - fo;
   const double bumper_top = r.uniform(0.55, 0.75);
   double hood_len = 0.0;
   if (hooded) {

@@ -240,6 +240,7 @@ Vehicle make_van(Rng& r, Wide* wide) {
   g.cargo_panels = !passenger;
   g.unpainted_bumpers = r.chance(0.6);
   if (wide) vary_car(&g, *wide);
+  broaden_car(static_cast<int>(VehicleClass::Van), &g, wide);
   build_car(v.body, g, r);
   add_mirrors(v.body, g.hood_len + 0.05, 0.5 * g.W, g.belt_h, r.uniform(0.18, 0.26), 0.2, Material::Trim);
   add_cabin(v.body, r, g.hood_len - 0.15, g.hood_len + g.ws_len + 0.35, passenger ? g.hood_len + g.ws_len + 1.3 : -1.0,
