@@ -35,3 +35,13 @@ if(AVC_WITH_PCL AND NOT CMAKE_CROSSCOMPILING AND TARGET avc-model AND TARGET avc
   add_test(NAME model_loso_test COMMAND ${CMAKE_CURRENT_LIST_DIR}/loso_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY})
   set_tests_properties(model_loso_test PROPERTIES TIMEOUT 300 LABELS "model;host;pcl")
 endif()
+# The shipped models are not stale: today's simulator, front end and descriptors give the features
+# each was built from (models/NAME.features.txt, written by tools/build_models.sh); fails naming
+# the model file and the rebuild command. Host builds (debug too: avc-fingerprint needs no PCL).
+if(NOT CMAKE_CROSSCOMPILING AND TARGET avc-fingerprint AND TARGET avc-sim AND TARGET avcd)
+  foreach(m default rs232)
+    add_test(NAME model_fingerprint_${m}
+             COMMAND ${CMAKE_CURRENT_LIST_DIR}/fingerprint_test.sh ${CMAKE_RUNTIME_OUTPUT_DIRECTORY} ${m})
+    set_tests_properties(model_fingerprint_${m} PROPERTIES TIMEOUT 300 LABELS "model;host")
+  endforeach()
+endif()
