@@ -94,9 +94,11 @@ int run(int argc, char** argv) {
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const Sample& s = samples[i];
     const std::string name = short_name(ds.entries[i]);
-    if (!s.ok) {
-      std::printf("%s %s skipped (%s)\n", name.c_str(), kClassNames[s.class_id], s.error.c_str());
-      total = mix(total, s.error.data(), s.error.size());
+    if (!s.ok) {  // the cause without the (temporary) directory it names
+      const std::size_t c = s.error.rfind(": ");
+      const std::string why = c == std::string::npos ? s.error : s.error.substr(c + 2);
+      std::printf("%s %s skipped (%s)\n", name.c_str(), kClassNames[s.class_id], why.c_str());
+      total = mix(total, why.data(), why.size());
       continue;
     }
     const std::uint64_t h = sample_digest(s);
