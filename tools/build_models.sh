@@ -26,7 +26,7 @@ cd "$(dirname "$0")/.."
 # recipe NAME: sets PREFIX, LINK (avc-sim options), VARIETIES, PER_CLASS, SEED, BUILD (avc-model
 # build options) and ID.
 # The recipe chosen in session 7 (docs/generalisation.md, "Broad variety in the recipe"): the
-# three shape varieties, 67 passes per class each (2,010 passes; the previous recipe had two
+# three shape varieties, 67 passes per class each (1,809 passes; the previous recipe had two
 # varieties x 100), every choice inside the build by cross-validation.
 recipe() {
   PER_CLASS=67
