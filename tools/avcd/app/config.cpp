@@ -767,6 +767,14 @@ std::vector<ConfigKey> config_keys(AvcdConfig& c) {
                        0.05, 3.0));
   k.push_back(key_real("axles", "merge_gap_m", "m", "wheel runs closer than this are one axle", ax.merge_gap_m, 0.0,
                        2.0));
+  k.push_back(key_real("axles", "foot_max_dy_m", "m",
+                       "... or a lower return (the tyre face's foot) this close across confirms it (0: off)",
+                       ax.foot_max_dy_m, 0.0, 0.5));
+  k.push_back(key_real("axles", "bridge_max_gap_m", "m",
+                       "one record inside a wheel run whose beam passed under by at most this keeps the run",
+                       ax.bridge_max_gap_m, 0.0, 0.5));
+  k.push_back(key_real("axles", "min_from_front_m", "m", "a ground contact ending closer to the front is a bumper",
+                       ax.min_from_front_m, 0.0, 2.0));
   k.push_back(key_real("axles", "raised_min_dip_m", "m",
                        "a lifted tyre's lowest point is this far below the underside either side of it",
                        ax.raised_min_dip_m, 0.01, 1.0));
@@ -779,6 +787,12 @@ std::vector<ConfigKey> config_keys(AvcdConfig& c) {
   k.push_back(key_real("trailer", "max_gap_m", "m", "... and at most", tr.max_gap_m, 0.05, 10.0));
   k.push_back(key_int("trailer", "max_bar_points", "points", "a tow-bar scan has at most this many points",
                       tr.max_bar_points, 1, 1000));
+  k.push_back(key_int("trailer", "max_stray_rows", "rows",
+                      "sparse rows in a row that do not end a tow bar (only beside a thin bar)", tr.max_stray_rows, 0,
+                      64));
+  k.push_back(key_int("trailer", "thin_bar_points", "points",
+                      "a bar is thin when most of its rows have at most this many points", tr.thin_bar_points, 1,
+                      1000));
   k.push_back(key_real("trailer", "min_front_m", "m", "the towing vehicle is at least this long", tr.min_front_m, 0.1,
                        30.0));
   k.push_back(key_real("trailer", "min_trailer_m", "m", "a towed trailer is at least this long", tr.min_trailer_m, 0.1,
