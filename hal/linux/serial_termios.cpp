@@ -175,7 +175,7 @@ class TermiosPort final : public SerialPort {
       const std::int64_t left_ns = deadline - monotonic_ns();
       if (left_ns <= 0) return Status::Timeout;
       pollfd p{fd_, POLLIN, 0};
-      const int wait_ms = static_cast<int>((left_ns + kNsPerMs - 1) / kNsPerMs);
+      const int wait_ms = ns_to_ms_ceil(left_ns);
       const int pr = ::poll(&p, 1, wait_ms);
       if (pr < 0 && errno != EINTR) return fail("poll");
       if (pr > 0 && (p.revents & (POLLHUP | POLLERR | POLLNVAL)) && !(p.revents & POLLIN)) {
@@ -204,7 +204,7 @@ class TermiosPort final : public SerialPort {
         return Status::Timeout;
       }
       pollfd p{fd_, POLLOUT, 0};
-      const int pr = ::poll(&p, 1, static_cast<int>((left_ns + kNsPerMs - 1) / kNsPerMs));
+      const int pr = ::poll(&p, 1, ns_to_ms_ceil(left_ns));
       if (pr < 0 && errno != EINTR) return fail("poll");
       if (pr > 0 && (p.revents & (POLLHUP | POLLERR | POLLNVAL))) return closed("peer closed the line");
     }
